@@ -1,1 +1,6 @@
-fn main(){}
+//! The `glint` command: a thin layer over the library (see `src/cli.rs`).
+mod cli;
+
+fn main() {
+    std::process::exit(cli::main());
+}

@@ -1,0 +1,322 @@
+//! The datapath config (JSON), its presets, and loading with one-line errors.
+
+use crate::error::{Error, Result};
+use crate::format::{Overflow, Round, MAX_FRAC, MIN_FRAC};
+use crate::reference::Model;
+use serde::{Deserialize, Deserializer, Serialize};
+use std::fmt;
+use std::str::FromStr;
+
+/// The widest integer part of the coefficient and its product.
+pub const MAX_COEF_INT: u32 = 16;
+
+/// Where the normalization coefficient coef(n) comes from.
+///
+/// ```
+/// use glint::datapath::CoefSource;
+/// assert_eq!("exact".parse::<CoefSource>().unwrap(), CoefSource::Exact);
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum CoefSource {
+    /// The paper's linear forms `(a·n + b)/(S·π)`.
+    #[default]
+    Paper,
+    /// The closed forms for `cos^n` (linear for Phong, modified Phong, NDF, heightfield).
+    Classical,
+    /// `1 / (2π·Int(n))` of the cs_16 lobe, integrated in f64 per n (a per-n table).
+    Exact,
+}
+
+impl CoefSource {
+    /// All sources.
+    pub const ALL: [CoefSource; 3] = [CoefSource::Paper, CoefSource::Classical, CoefSource::Exact];
+
+    /// The config name.
+    ///
+    /// ```
+    /// assert_eq!(glint::datapath::CoefSource::Paper.name(), "paper");
+    /// ```
+    pub fn name(self) -> &'static str {
+        match self {
+            CoefSource::Paper => "paper",
+            CoefSource::Classical => "classical",
+            CoefSource::Exact => "exact",
+        }
+    }
+}
+
+impl fmt::Display for CoefSource {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl FromStr for CoefSource {
+    type Err = String;
+    fn from_str(s: &str) -> std::result::Result<Self, String> {
+        CoefSource::ALL
+            .into_iter()
+            .find(|c| c.name() == s)
+            .ok_or_else(|| {
+                let names: Vec<_> = CoefSource::ALL.iter().map(|c| c.name()).collect();
+                format!("unknown coefficient source '{s}' (allowed: {})", names.join(", "))
+            })
+    }
+}
+
+fn frac<'de, D: Deserializer<'de>>(d: D) -> std::result::Result<u32, D::Error> {
+    let v = u32::deserialize(d)?;
+    if (MIN_FRAC..=MAX_FRAC).contains(&v) {
+        Ok(v)
+    } else {
+        Err(serde::de::Error::custom(format!(
+            "fraction width {v} is out of range (allowed {MIN_FRAC}..={MAX_FRAC})"
+        )))
+    }
+}
+
+fn opt_frac<'de, D: Deserializer<'de>>(d: D) -> std::result::Result<Option<u32>, D::Error> {
+    frac(d).map(Some)
+}
+
+fn int_bits<'de, D: Deserializer<'de>>(d: D) -> std::result::Result<u32, D::Error> {
+    let v = u32::deserialize(d)?;
+    if (1..=MAX_COEF_INT).contains(&v) {
+        Ok(v)
+    } else {
+        Err(serde::de::Error::custom(format!(
+            "integer width {v} is out of range (allowed 1..={MAX_COEF_INT})"
+        )))
+    }
+}
+
+fn opt_int_bits<'de, D: Deserializer<'de>>(d: D) -> std::result::Result<Option<u32>, D::Error> {
+    int_bits(d).map(Some)
+}
+
+/// The input x: unsigned UQ1.`frac`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct InputSpec {
+    #[serde(deserialize_with = "frac")]
+    pub frac: u32,
+}
+
+/// A rounding stage: its output fraction bits and rounding mode.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct StageSpec {
+    #[serde(deserialize_with = "frac")]
+    pub frac: u32,
+    #[serde(default)]
+    pub round: Round,
+}
+
+/// The N·L multiply of the "modified" models: the N·L input's fraction bits, and the product's.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct NlSpec {
+    #[serde(deserialize_with = "frac")]
+    pub input_frac: u32,
+    #[serde(deserialize_with = "frac")]
+    pub frac: u32,
+    #[serde(default)]
+    pub round: Round,
+}
+
+/// The coefficient multiply: output format UQ`int`.`frac`, its rounding and overflow, and the
+/// format of the coefficient constants (`const_int`.`const_frac`, default the output's) with
+/// the rounding used to quantize them (default `half-even`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CoefMulSpec {
+    #[serde(deserialize_with = "int_bits")]
+    pub int: u32,
+    #[serde(deserialize_with = "frac")]
+    pub frac: u32,
+    #[serde(default)]
+    pub round: Round,
+    #[serde(default)]
+    pub overflow: Overflow,
+    #[serde(
+        default,
+        deserialize_with = "opt_frac",
+        skip_serializing_if = "Option::is_none"
+    )]
+    pub const_frac: Option<u32>,
+    #[serde(
+        default,
+        deserialize_with = "opt_int_bits",
+        skip_serializing_if = "Option::is_none"
+    )]
+    pub const_int: Option<u32>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub const_round: Option<Round>,
+}
+
+/// A datapath config, as read from JSON.
+///
+/// ```
+/// use glint::datapath::Config;
+/// let c = Config::from_json(r#"{"name": "t", "model": "phong",
+///     "input": {"frac": 12}, "mul": {"frac": 12},
+///     "square": [{"frac": 12}, {"frac": 12}, {"frac": 12}, {"frac": 12, "round": "half-even"}]}"#,
+///     "inline").unwrap();
+/// assert_eq!(c.square[3].frac, 12);
+/// assert!(c.coef_mul.is_none());
+/// let err = Config::from_json(r#"{"name": "t", "model": "phong", "input": {"frac": 99}}"#, "inline")
+///     .unwrap_err().to_string();
+/// assert!(err.contains("out of range (allowed 4..=48)") && err.contains("line 1"), "{err}");
+/// ```
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Config {
+    pub name: String,
+    pub model: Model,
+    #[serde(default)]
+    pub coef: CoefSource,
+    pub input: InputSpec,
+    pub mul: StageSpec,
+    pub square: [StageSpec; 4],
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub nl: Option<NlSpec>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub coef_mul: Option<CoefMulSpec>,
+}
+
+/// The names of the built-in presets.
+pub const PRESETS: [&str; 4] = ["q8", "q12", "q16", "q24"];
+
+impl Config {
+    /// A config with `frac` fraction bits and the same rounding at every stage, the given model
+    /// and coefficient source, and a coefficient multiply into UQ8.`frac` (saturating).
+    ///
+    /// ```
+    /// use glint::{datapath::{Config, CoefSource}, format::Round, reference::Model};
+    /// let c = Config::uniform("u10", 10, Round::HalfEven, Model::BlinnPhong, CoefSource::Paper);
+    /// assert!(c.square.iter().all(|s| s.frac == 10 && s.round == Round::HalfEven));
+    /// ```
+    pub fn uniform(name: &str, frac: u32, round: Round, model: Model, coef: CoefSource) -> Config {
+        let st = StageSpec { frac, round };
+        Config {
+            name: name.to_string(),
+            model,
+            coef,
+            input: InputSpec { frac },
+            mul: st,
+            square: [st; 4],
+            nl: model.uses_nl().then_some(NlSpec {
+                input_frac: frac,
+                frac,
+                round,
+            }),
+            coef_mul: Some(CoefMulSpec {
+                int: 8,
+                frac,
+                round,
+                overflow: Overflow::Saturate,
+                const_frac: None,
+                const_int: None,
+                const_round: None,
+            }),
+        }
+    }
+
+    /// A built-in preset: `q8`, `q12`, `q16`, `q24` (that many fraction bits everywhere,
+    /// `trunc`, Phong, paper coefficients).
+    ///
+    /// ```
+    /// let q = glint::datapath::Config::preset("q16").unwrap();
+    /// assert_eq!(q.input.frac, 16);
+    /// assert!(glint::datapath::Config::preset("q17").is_none());
+    /// ```
+    pub fn preset(name: &str) -> Option<Config> {
+        let frac = match name {
+            "q8" => 8,
+            "q12" => 12,
+            "q16" => 16,
+            "q24" => 24,
+            _ => return None,
+        };
+        Some(Config::uniform(
+            name,
+            frac,
+            Round::Trunc,
+            Model::Phong,
+            CoefSource::Paper,
+        ))
+    }
+
+    /// Parse a config from JSON text; `origin` names it in errors (a path or "inline").
+    /// Unknown keys, bad names and out-of-range widths are errors with line and column.
+    pub fn from_json(text: &str, origin: &str) -> Result<Config> {
+        let c: Config =
+            serde_json::from_str(text).map_err(|e| Error::config(origin, e.to_string()))?;
+        c.check(origin)?;
+        Ok(c)
+    }
+
+    /// A preset name, or the path of a JSON config file.
+    ///
+    /// ```
+    /// assert_eq!(glint::datapath::Config::load("q8").unwrap().name, "q8");
+    /// let e = glint::datapath::Config::load("no/such.json").unwrap_err().to_string();
+    /// assert!(e.contains("no/such.json"), "{e}");
+    /// ```
+    pub fn load(spec: &str) -> Result<Config> {
+        if let Some(c) = Config::preset(spec) {
+            return Ok(c);
+        }
+        let text = std::fs::read_to_string(spec).map_err(|e| {
+            Error::Invalid(format!(
+                "--config {spec}: not a preset ({}) and not a readable file: {e}",
+                PRESETS.join(", ")
+            ))
+        })?;
+        Config::from_json(&text, spec)
+    }
+
+    /// Checks across fields that serde cannot express.
+    fn check(&self, origin: &str) -> Result<()> {
+        if self.nl.is_some() && !self.model.uses_nl() {
+            return Err(Error::config(
+                origin,
+                format!(
+                    "\"nl\" is given but model {} has no N·L multiply (only phong-modified and blinn-phong-modified do)",
+                    self.model
+                ),
+            ));
+        }
+        Ok(())
+    }
+
+    /// The config with every default made explicit (the N·L stage of a modified model, the
+    /// coefficient constant format): what manifests and reports carry.
+    ///
+    /// ```
+    /// use glint::datapath::Config;
+    /// let mut c = Config::preset("q12").unwrap();
+    /// c.model = glint::reference::Model::PhongModified;
+    /// let n = c.normalized();
+    /// assert_eq!(n.nl.unwrap().input_frac, 12);
+    /// assert_eq!(n.coef_mul.unwrap().const_frac, Some(12));
+    /// ```
+    pub fn normalized(&self) -> Config {
+        let mut c = self.clone();
+        if c.model.uses_nl() && c.nl.is_none() {
+            let s4 = c.square[3];
+            c.nl = Some(NlSpec {
+                input_frac: s4.frac,
+                frac: s4.frac,
+                round: s4.round,
+            });
+        }
+        if let Some(cm) = c.coef_mul.as_mut() {
+            cm.const_frac.get_or_insert(cm.frac);
+            cm.const_int.get_or_insert(cm.int);
+            cm.const_round.get_or_insert(Round::HalfEven);
+        }
+        c
+    }
+}

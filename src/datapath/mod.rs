@@ -1,0 +1,19 @@
+//! The datapath: the config (serde), the built pipeline of stages, the quantized
+//! coefficient, and one-sample evaluation with taps. The contract is `docs/datapath.md`.
+//!
+//! Invariant: the batch path ([`Pipeline::eval_batch`], [`Pipeline::eval_unchecked`]) does no
+//! per-sample work that depends on the config beyond the constants resolved when the
+//! pipeline was built.
+
+mod bound;
+mod coef;
+mod config;
+mod explain;
+mod pipeline;
+pub mod stage;
+
+pub use bound::rounding_error;
+pub use coef::{coef_f64, CoefForm, Coefficient, N_COUNT, N_MAX, N_MIN};
+pub use explain::{quantize_unit, Bits, Explain, F64Refs, StageOut};
+pub use config::{CoefMulSpec, CoefSource, Config, InputSpec, NlSpec, StageSpec, PRESETS};
+pub use pipeline::{CoefStage, NlStage, Pipeline, Requant, StageInfo, StageKind, Tap, Trace};

@@ -1,0 +1,468 @@
+//! The built pipeline: only the stages a config asks for, each with its formats and rounding
+//! resolved once, evaluated one sample at a time with taps or over slices.
+
+use super::coef::{self, Coefficient, N_MAX, N_MIN};
+use super::config::Config;
+use super::stage;
+use crate::error::{Error, Result};
+use crate::format::{Format, Overflow, Round};
+use serde::Serialize;
+
+/// A rounding right shift with its constants resolved once, so that applying it is
+/// branch-free: `((p << l) + c + (((p << l) >> s) & 1)·e) >> s` (see `docs/datapath.md`).
+///
+/// ```
+/// use glint::{datapath::Requant, format::{requantize, Round}};
+/// for round in Round::ALL {
+///     let r = Requant::new(8, 3, round);
+///     for p in 0..1024u128 {
+///         assert_eq!(r.apply(p), requantize(p as i128, 8, 3, round) as u128);
+///     }
+/// }
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Requant {
+    pub from: u32,
+    pub to: u32,
+    pub round: Round,
+    /// Left shift (when `to > from`).
+    pub l: u32,
+    /// Right shift (when `to < from`).
+    pub s: u32,
+    /// The added constant.
+    pub c: u128,
+    /// 1 for half-even (add the kept LSB), else 0.
+    pub e: u128,
+}
+
+impl Requant {
+    /// The requantization from `from` to `to` fraction bits with `round`.
+    pub fn new(from: u32, to: u32, round: Round) -> Requant {
+        let (l, s) = if to >= from {
+            (to - from, 0)
+        } else {
+            (0, from - to)
+        };
+        let h = if s == 0 { 0 } else { 1u128 << (s - 1) };
+        let (c, e) = if s == 0 {
+            (0, 0)
+        } else {
+            match round {
+                Round::Trunc => (0, 0),
+                Round::Ceil => ((1u128 << s) - 1, 0),
+                Round::HalfUp => (h, 0),
+                Round::HalfDown => (h - 1, 0),
+                Round::HalfEven => (h - 1, 1),
+            }
+        };
+        Requant {
+            from,
+            to,
+            round,
+            l,
+            s,
+            c,
+            e,
+        }
+    }
+
+    /// Apply to a raw value.
+    #[inline(always)]
+    pub fn apply(&self, p: u128) -> u128 {
+        let p = p << self.l;
+        (p + self.c + ((p >> self.s) & 1) * self.e) >> self.s
+    }
+}
+
+/// A pipeline stage, in order.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum StageKind {
+    Sub,
+    Mul,
+    Clamp,
+    Sq1,
+    Sq2,
+    Sq3,
+    Sq4,
+    Nl,
+    Coef,
+}
+
+impl StageKind {
+    /// The tap name.
+    ///
+    /// ```
+    /// assert_eq!(glint::datapath::StageKind::Sq4.name(), "sq4");
+    /// ```
+    pub fn name(self) -> &'static str {
+        match self {
+            StageKind::Sub => "sub",
+            StageKind::Mul => "mul",
+            StageKind::Clamp => "clamp",
+            StageKind::Sq1 => "sq1",
+            StageKind::Sq2 => "sq2",
+            StageKind::Sq3 => "sq3",
+            StageKind::Sq4 => "sq4",
+            StageKind::Nl => "nl",
+            StageKind::Coef => "coef",
+        }
+    }
+}
+
+/// One stage's output format, as the built pipeline has it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+pub struct StageInfo {
+    pub kind: StageKind,
+    /// The output format (unsigned).
+    pub format: Format,
+    /// The rounding used to produce it (`None` for the exact stages `sub` and `clamp`).
+    pub round: Option<Round>,
+}
+
+/// One stage's output for one sample.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Tap {
+    pub kind: StageKind,
+    /// Raw bits.
+    pub bits: u128,
+    pub format: Format,
+    /// `bits / 2^frac`.
+    pub value: f64,
+}
+
+/// A one-sample evaluation: every stage's tap, the lobe (sq4) and the output (last stage).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Trace {
+    pub taps: Vec<Tap>,
+    pub lobe: u128,
+    pub out: u128,
+}
+
+/// The N·L multiply, resolved.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct NlStage {
+    pub input_frac: u32,
+    pub frac: u32,
+    pub round: Round,
+    pub rq: Requant,
+}
+
+/// The coefficient multiply, resolved.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct CoefStage {
+    pub coef: Coefficient,
+    /// Fraction bits of the stage's input (sq4 or nl).
+    pub pre_frac: u32,
+    pub out: Format,
+    pub round: Round,
+    pub overflow: Overflow,
+    pub rq: Requant,
+}
+
+/// A datapath built from a [`Config`]: only the stages it asks for.
+///
+/// ```
+/// use glint::datapath::{Config, Pipeline};
+/// let p = Pipeline::new(&Config::preset("q16").unwrap()).unwrap();
+/// // x = 1.0 gives a lobe of exactly 1.0
+/// let t = p.eval(1 << 16, 128, None).unwrap();
+/// assert_eq!(t.lobe, 1 << 16);
+/// // m >= 1 gives exactly 0: n = 1024, x = 1 − 1/64 → m = 1
+/// assert_eq!(p.eval((1 << 16) - (1 << 10), 1024, None).unwrap().lobe, 0);
+/// ```
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Pipeline {
+    config: Config,
+    pub f_in: u32,
+    pub mul: Requant,
+    pub f_mul: u32,
+    pub sq: [Requant; 4],
+    pub nl: Option<NlStage>,
+    pub coef: Option<CoefStage>,
+}
+
+impl Pipeline {
+    /// Build a pipeline. Fails with a one-line error naming the field if the config cannot
+    /// be built (e.g. a coefficient that does not fit its format).
+    pub fn new(config: &Config) -> Result<Pipeline> {
+        let cfg = config.normalized();
+        let f_in = cfg.input.frac;
+        let f_mul = cfg.mul.frac;
+        let mul = Requant::new(f_in + 4, f_mul, cfg.mul.round);
+        let mut prev = f_mul;
+        let sq = cfg.square.map(|s| {
+            let r = Requant::new(2 * prev, s.frac, s.round);
+            prev = s.frac;
+            r
+        });
+        let nl = cfg.nl.map(|s| NlStage {
+            input_frac: s.input_frac,
+            frac: s.frac,
+            round: s.round,
+            rq: Requant::new(prev + s.input_frac, s.frac, s.round),
+        });
+        if let Some(s) = &nl {
+            prev = s.frac;
+        }
+        let coef = match cfg.coef_mul {
+            None => None,
+            Some(cm) => {
+                let coef = coef::build(&cfg)?;
+                Some(CoefStage {
+                    pre_frac: prev,
+                    out: Format::unsigned(cm.int, cm.frac),
+                    round: cm.round,
+                    overflow: cm.overflow,
+                    rq: Requant::new(prev + coef.format.frac, cm.frac, cm.round),
+                    coef,
+                })
+            }
+        };
+        Ok(Pipeline {
+            config: cfg,
+            f_in,
+            mul,
+            f_mul,
+            sq,
+            nl,
+            coef,
+        })
+    }
+
+    /// The normalized config this pipeline was built from.
+    pub fn config(&self) -> &Config {
+        &self.config
+    }
+
+    /// The input format of x: UQ1.F_in.
+    pub fn input_format(&self) -> Format {
+        Format::unsigned(1, self.f_in)
+    }
+
+    /// The format of the lobe (sq4): UQ1.F_4.
+    pub fn lobe_format(&self) -> Format {
+        Format::unsigned(1, self.sq[3].to)
+    }
+
+    /// The format of the output (the last stage).
+    pub fn out_format(&self) -> Format {
+        self.stages().last().unwrap().format
+    }
+
+    /// The stages that exist, in order, with their output formats.
+    ///
+    /// ```
+    /// use glint::datapath::{Config, Pipeline};
+    /// let mut c = Config::preset("q8").unwrap();
+    /// c.coef_mul = None;
+    /// let names: Vec<_> = Pipeline::new(&c).unwrap().stages().iter().map(|s| s.kind.name()).collect();
+    /// assert_eq!(names, ["sub", "mul", "clamp", "sq1", "sq2", "sq3", "sq4"]);
+    /// ```
+    pub fn stages(&self) -> Vec<StageInfo> {
+        use StageKind::*;
+        let mut v = vec![
+            StageInfo {
+                kind: Sub,
+                format: Format::unsigned(1, self.f_in),
+                round: None,
+            },
+            StageInfo {
+                kind: Mul,
+                format: Format::unsigned(7, self.f_mul),
+                round: Some(self.mul.round),
+            },
+            StageInfo {
+                kind: Clamp,
+                format: Format::unsigned(1, self.f_mul),
+                round: None,
+            },
+        ];
+        for (k, r) in [Sq1, Sq2, Sq3, Sq4].into_iter().zip(self.sq) {
+            v.push(StageInfo {
+                kind: k,
+                format: Format::unsigned(1, r.to),
+                round: Some(r.round),
+            });
+        }
+        if let Some(s) = &self.nl {
+            v.push(StageInfo {
+                kind: Nl,
+                format: Format::unsigned(1, s.frac),
+                round: Some(s.round),
+            });
+        }
+        if let Some(c) = &self.coef {
+            v.push(StageInfo {
+                kind: Coef,
+                format: c.out,
+                round: Some(c.round),
+            });
+        }
+        v
+    }
+
+    /// Check one sample's inputs: x ≤ 1.0, n in 16..=1024, N·L given (≤ 1.0) exactly when the
+    /// pipeline has the N·L multiply.
+    pub fn check_inputs(&self, x: u64, n: u32, nl: Option<u64>) -> Result<()> {
+        let one = 1u64 << self.f_in;
+        if x > one {
+            return Err(Error::Input(format!(
+                "x code {x:#x} is out of range (allowed 0..={one:#x}, i.e. x in [0, 1] as UQ1.{})",
+                self.f_in
+            )));
+        }
+        if !(N_MIN..=N_MAX).contains(&n) {
+            return Err(Error::Input(format!(
+                "n = {n} is out of range (allowed {N_MIN}..={N_MAX})"
+            )));
+        }
+        match (&self.nl, nl) {
+            (Some(s), Some(v)) if v > 1u64 << s.input_frac => Err(Error::Input(format!(
+                "nl code {v:#x} is out of range (allowed 0..={:#x}, i.e. N·L in [0, 1] as UQ1.{})",
+                1u64 << s.input_frac,
+                s.input_frac
+            ))),
+            (Some(_), None) => Err(Error::Input(format!(
+                "model {} needs N·L (nl) as an input",
+                self.config.model
+            ))),
+            (None, Some(_)) => Err(Error::Input(format!(
+                "model {} has no N·L multiply; nl is only for phong-modified and blinn-phong-modified",
+                self.config.model
+            ))),
+            _ => Ok(()),
+        }
+    }
+
+    /// Evaluate one sample with every stage tapped: the plain scalar model, written with the
+    /// functions of [`super::stage`].
+    pub fn eval(&self, x: u64, n: u32, nl: Option<u64>) -> Result<Trace> {
+        self.check_inputs(x, n, nl)?;
+        let mut taps = Vec::with_capacity(9);
+        let mut tap = |kind, bits: u128, format: Format| {
+            taps.push(Tap {
+                kind,
+                bits,
+                format,
+                value: format.to_f64(bits as i128),
+            })
+        };
+        let d = stage::sub(x as u128, self.f_in);
+        tap(StageKind::Sub, d, Format::unsigned(1, self.f_in));
+        let m = stage::mul(d, n, self.f_in, self.f_mul, self.mul.round);
+        tap(StageKind::Mul, m, Format::unsigned(7, self.f_mul));
+        let mut s = stage::clamp(m, self.f_mul);
+        tap(StageKind::Clamp, s, Format::unsigned(1, self.f_mul));
+        let mut f = self.f_mul;
+        let kinds = [
+            StageKind::Sq1,
+            StageKind::Sq2,
+            StageKind::Sq3,
+            StageKind::Sq4,
+        ];
+        for (k, r) in kinds.into_iter().zip(self.sq) {
+            s = stage::square(s, f, r.to, r.round);
+            f = r.to;
+            tap(k, s, Format::unsigned(1, f));
+        }
+        let lobe = s;
+        if let (Some(st), Some(v)) = (&self.nl, nl) {
+            s = stage::mul_round(s, f, v as u128, st.input_frac, st.frac, st.round);
+            f = st.frac;
+            tap(StageKind::Nl, s, Format::unsigned(1, f));
+        }
+        if let Some(c) = &self.coef {
+            s = stage::coef_mul(
+                s,
+                f,
+                c.coef.raw(n),
+                c.coef.format.frac,
+                c.out,
+                c.round,
+                c.overflow,
+            );
+            tap(StageKind::Coef, s, c.out);
+        }
+        Ok(Trace {
+            taps,
+            lobe,
+            out: s,
+        })
+    }
+
+    /// Evaluate slices (struct of arrays) through the branch-free [`Requant`] path: the
+    /// lobe into `lobe` and the final output into `out`. Checks every input first; on error
+    /// nothing is written.
+    ///
+    /// ```
+    /// use glint::datapath::{Config, Pipeline};
+    /// let p = Pipeline::new(&Config::preset("q12").unwrap()).unwrap();
+    /// let x: Vec<u64> = (0..=4096).collect();
+    /// let n = vec![256u16; x.len()];
+    /// let (mut lobe, mut out) = (vec![0; x.len()], vec![0; x.len()]);
+    /// p.eval_batch(&x, &n, None, &mut lobe, &mut out).unwrap();
+    /// for i in (0..x.len()).step_by(97) {
+    ///     let t = p.eval(x[i], 256, None).unwrap();
+    ///     assert_eq!((lobe[i] as u128, out[i] as u128), (t.lobe, t.out));
+    /// }
+    /// ```
+    pub fn eval_batch(
+        &self,
+        x: &[u64],
+        n: &[u16],
+        nl: Option<&[u64]>,
+        lobe: &mut [u64],
+        out: &mut [u64],
+    ) -> Result<()> {
+        let len = x.len();
+        if n.len() != len
+            || lobe.len() != len
+            || out.len() != len
+            || nl.is_some_and(|v| v.len() != len)
+        {
+            return Err(Error::Invalid(format!(
+                "eval_batch: slice lengths differ (x {len}, n {}, lobe {}, out {})",
+                n.len(),
+                lobe.len(),
+                out.len()
+            )));
+        }
+        for i in 0..len {
+            self.check_inputs(x[i], n[i] as u32, nl.map(|v| v[i]))?;
+        }
+        for i in 0..len {
+            let (l, o) = self.eval_unchecked(x[i], n[i] as u32, nl.map_or(0, |v| v[i]));
+            lobe[i] = l as u64;
+            out[i] = o as u64;
+        }
+        Ok(())
+    }
+
+    /// One sample through the branch-free path, inputs assumed valid (`nl` ignored when the
+    /// pipeline has no N·L multiply). Returns (lobe, out).
+    #[inline]
+    pub fn eval_unchecked(&self, x: u64, n: u32, nl: u64) -> (u128, u128) {
+        let one_in = 1u128 << self.f_in;
+        let d = one_in - x as u128;
+        let m = self.mul.apply(d * n as u128);
+        let one = 1u128 << self.f_mul;
+        let mut s = one.saturating_sub(m);
+        for r in &self.sq {
+            s = r.apply(s * s);
+        }
+        let lobe = s;
+        if let Some(st) = &self.nl {
+            s = st.rq.apply(s * nl as u128);
+        }
+        if let Some(c) = &self.coef {
+            let y = c.rq.apply(s * c.coef.table[(n - N_MIN) as usize]);
+            let max = c.out.max_raw() as u128;
+            s = match c.overflow {
+                Overflow::Saturate => y.min(max),
+                Overflow::Wrap => y & max,
+            };
+        }
+        (lobe, s)
+    }
+}

@@ -1,0 +1,188 @@
+//! Properties of the built pipeline over presets and random configs.
+
+use glint::datapath::{
+    CoefMulSpec, CoefSource, Config, InputSpec, NlSpec, Pipeline, StageSpec, PRESETS,
+};
+use glint::format::{Overflow, Round};
+use glint::reference::{self, Model};
+use proptest::prelude::*;
+
+fn round() -> impl Strategy<Value = Round> {
+    prop::sample::select(Round::ALL.to_vec())
+}
+
+fn stage(lo: u32, hi: u32) -> impl Strategy<Value = StageSpec> {
+    (lo..=hi, round()).prop_map(|(frac, round)| StageSpec { frac, round })
+}
+
+/// A random config: every stage its own width (4..=`hi`) and rounding; any model; with or
+/// without a (saturating) coefficient multiply.
+fn config(hi: u32) -> impl Strategy<Value = Config> {
+    (
+        prop::sample::select(Model::ALL.to_vec()),
+        4..=hi,
+        stage(4, hi),
+        [stage(4, hi), stage(4, hi), stage(4, hi), stage(4, hi)],
+        (4..=hi, 4..=hi, round()),
+        prop::option::of((4..=hi, round(), 4..=hi)),
+        prop::sample::select(vec![CoefSource::Paper, CoefSource::Classical, CoefSource::Exact]),
+    )
+        .prop_map(|(model, fin, mul, square, (nli, nlf, nlr), cm, coef)| Config {
+            name: "random".into(),
+            model,
+            coef,
+            input: InputSpec { frac: fin },
+            mul,
+            square,
+            nl: model.uses_nl().then_some(NlSpec {
+                input_frac: nli,
+                frac: nlf,
+                round: nlr,
+            }),
+            coef_mul: cm.map(|(frac, round, const_frac)| CoefMulSpec {
+                int: 9,
+                frac,
+                round,
+                overflow: Overflow::Saturate,
+                const_frac: Some(const_frac),
+                const_int: Some(9),
+                const_round: None,
+            }),
+        })
+}
+
+fn nl_one(p: &Pipeline) -> Option<u64> {
+    p.nl.as_ref().map(|s| 1u64 << s.input_frac)
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(200))]
+
+    /// Every stage is monotone, so the output never increases when x decreases.
+    #[test]
+    fn monotone_in_x(cfg in config(12), n in 16u32..=1024, nl_frac in 0.0f64..=1.0) {
+        let p = Pipeline::new(&cfg).unwrap();
+        let nl = p.nl.as_ref().map(|s| (nl_frac * (1u64 << s.input_frac) as f64) as u64);
+        let mut prev = (0u128, 0u128);
+        for x in 0..=(1u64 << p.f_in) {
+            let t = p.eval(x, n, nl).unwrap();
+            prop_assert!(t.lobe >= prev.0 && t.out >= prev.1, "x={x:#x} n={n} {cfg:?}");
+            prev = (t.lobe, t.out);
+        }
+    }
+
+    /// x = 1 gives a lobe of exactly 1.0; m >= 1 gives exactly 0.
+    #[test]
+    fn one_and_zero_are_exact(cfg in config(48), n in 16u32..=1024, t in 0.0f64..=1.0) {
+        let p = Pipeline::new(&cfg).unwrap();
+        let one = 1u64 << p.f_in;
+        prop_assert_eq!(p.eval(one, n, nl_one(&p)).unwrap().lobe, 1u128 << cfg.square[3].frac);
+        // smallest d with n·d >= 16 exactly: d = ceil(16·2^F / n); any x at or below 1 − d
+        let dmin = ((16u128 << p.f_in) + n as u128 - 1) / n as u128;
+        if dmin <= one as u128 {
+            let x = ((one as u128 - dmin) as f64 * t) as u64;
+            prop_assert_eq!(p.eval(x, n, nl_one(&p)).unwrap().lobe, 0);
+        }
+    }
+
+    /// At n = 16 the base is x itself, and the lobe is x^16 within the analytic bound.
+    #[test]
+    fn n16_is_x_to_the_16th(cfg in config(48), xf in 0.0f64..=1.0) {
+        let p = Pipeline::new(&cfg).unwrap();
+        let x = (xf * (1u64 << p.f_in) as f64) as u64;
+        let t = p.eval(x, 16, nl_one(&p)).unwrap();
+        let xv = x as f64 / (1u64 << p.f_in) as f64;
+        let lobe = p.lobe_format().to_f64(t.lobe as i128);
+        let err = (lobe - xv.powi(16)).abs();
+        prop_assert!(err <= p.lobe_error_bound() + 1e-15, "err {err} bound {}", p.lobe_error_bound());
+    }
+
+    /// Every lobe is within the analytic bound of f64 cs_16 at the same quantized input.
+    #[test]
+    fn lobe_within_bound(cfg in config(48), xf in 0.9f64..=1.0, n in 16u32..=1024) {
+        let p = Pipeline::new(&cfg).unwrap();
+        let x = (xf * (1u64 << p.f_in) as f64) as u64;
+        let t = p.eval(x, n, nl_one(&p)).unwrap();
+        let xv = x as f64 / (1u64 << p.f_in) as f64;
+        let err = (p.lobe_format().to_f64(t.lobe as i128) - reference::cs16(xv, n as f64)).abs();
+        prop_assert!(err <= p.lobe_error_bound() + 1e-13, "err {err} bound {}", p.lobe_error_bound());
+    }
+
+    /// The batch path gives the scalar model's bits.
+    #[test]
+    fn batch_equals_scalar(cfg in config(48), seed in any::<u64>()) {
+        let p = Pipeline::new(&cfg).unwrap();
+        let one = 1u64 << p.f_in;
+        let mut s = seed | 1;
+        let mut next = || { s ^= s << 13; s ^= s >> 7; s ^= s << 17; s };
+        let len = 257;
+        let x: Vec<u64> = (0..len).map(|i| if i < 3 { [0, one, one - 1][i] } else { next() % (one + 1) }).collect();
+        let n: Vec<u16> = (0..len).map(|_| 16 + (next() % 1009) as u16).collect();
+        let nl: Option<Vec<u64>> = p.nl.as_ref().map(|st| (0..len).map(|_| next() % ((1u64 << st.input_frac) + 1)).collect());
+        let (mut lobe, mut out) = (vec![0; len], vec![0; len]);
+        p.eval_batch(&x, &n, nl.as_deref(), &mut lobe, &mut out).unwrap();
+        for i in 0..len {
+            let t = p.eval(x[i], n[i] as u32, nl.as_ref().map(|v| v[i])).unwrap();
+            prop_assert_eq!((lobe[i] as u128, out[i] as u128), (t.lobe, t.out), "i={}", i);
+        }
+    }
+}
+
+#[test]
+fn presets_build_and_have_every_stage() {
+    for name in PRESETS {
+        let c = Config::preset(name).unwrap();
+        let p = Pipeline::new(&c).unwrap();
+        let names: Vec<_> = p.stages().iter().map(|s| s.kind.name()).collect();
+        assert_eq!(names, ["sub", "mul", "clamp", "sq1", "sq2", "sq3", "sq4", "coef"]);
+        let f: u32 = name[1..].parse().unwrap();
+        assert!(p.stages().iter().all(|s| s.format.frac == f));
+    }
+}
+
+#[test]
+fn only_requested_stages_exist() {
+    let mut c = Config::preset("q12").unwrap();
+    c.model = Model::BlinnPhongModified;
+    let p = Pipeline::new(&c).unwrap();
+    assert!(p.nl.is_some() && p.coef.is_some());
+    assert_eq!(p.stages().len(), 9);
+    c.coef_mul = None;
+    let p = Pipeline::new(&c).unwrap();
+    assert!(p.coef.is_none());
+    assert_eq!(p.stages().last().unwrap().kind.name(), "nl");
+    // a tap per existing stage
+    let t = p.eval(1000, 100, Some(4096)).unwrap();
+    assert_eq!(t.taps.len(), 8);
+}
+
+#[test]
+fn input_errors_are_one_line_and_name_the_input() {
+    let p = Pipeline::new(&Config::preset("q8").unwrap()).unwrap();
+    for (x, n, what) in [(257, 100, "x code"), (0, 15, "n = 15"), (0, 1025, "n = 1025")] {
+        let e = p.eval(x, n, None).unwrap_err().to_string();
+        assert!(e.contains(what) && e.contains("allowed") && !e.contains('\n'), "{e}");
+    }
+    assert!(p.eval(0, 100, Some(1)).is_err());
+}
+
+#[test]
+fn too_narrow_coefficient_is_refused() {
+    let mut c = Config::preset("q16").unwrap();
+    c.coef_mul.as_mut().unwrap().const_int = Some(4);
+    let e = Pipeline::new(&c).unwrap_err().to_string();
+    assert!(e.contains("const_int = 4") && e.contains("needs 8 integer bits"), "{e}");
+}
+
+#[test]
+fn config_json_roundtrips_and_rejects_unknown_keys() {
+    let c = Config::preset("q16").unwrap();
+    let text = serde_json::to_string_pretty(&c).unwrap();
+    assert_eq!(Config::from_json(&text, "t").unwrap(), c);
+    let bad = text.replacen("\"model\"", "\"modle\"", 1);
+    let e = Config::from_json(&bad, "t.json").unwrap_err().to_string();
+    assert!(e.contains("modle") && e.contains("line") && e.contains("column"), "{e}");
+    let bad = text.replacen("\"trunc\"", "\"nearest\"", 1);
+    let e = Config::from_json(&bad, "t.json").unwrap_err().to_string();
+    assert!(e.contains("nearest") && e.contains("half-even"), "{e}");
+}
