@@ -5,15 +5,23 @@
 # last); exits 0 only if all COUNT vectors passed.
 #
 # Builds are cached: ${CS16_BUILD_DIR:-${TMPDIR:-/tmp}/cs16_verilator}/<hash>, the hash
-# covering the sources, the parameters and the vector-memory depth (COUNT rounded up to a
-# power of two, at least 1024), so re-running a configuration with another vector file or
+# covering the sources, the parameters and the vector-memory depth (max(COUNT, lines of the
+# vector file) rounded up to a power of two, at least 1024), so re-running a configuration with another vector file or
 # count does not rebuild. CS16_VERILATOR_JOBS sets the C++ build parallelism (default: nproc).
 set -u
 . "$(dirname "${BASH_SOURCE[0]}")/cs16_common.sh"
 cs16_parse_args "$@"
 
+# Vector-memory depth: Verilator aborts if $readmemh meets more words than the array holds,
+# so the depth covers the whole file (a file may hold more vectors than COUNT), rounded up
+# to a power of two (>= 1024) so that builds are shared.
+need="$CS16_COUNT"
+if [ -f "$CS16_VECTORS" ]; then
+    lines="$(wc -l < "$CS16_VECTORS")"; lines=$((lines + 1))
+    [ "$lines" -gt "$need" ] && need="$lines"
+fi
 depth=1024
-while [ "$depth" -lt "$CS16_COUNT" ]; do depth=$((depth * 2)); done
+while [ "$depth" -lt "$need" ]; do depth=$((depth * 2)); done
 
 gargs=(-GMAX_COUNT="$depth" -GCOUNT="$CS16_COUNT")
 for p in "${CS16_PARAMS[@]}"; do gargs+=("-G$p"); done

@@ -220,7 +220,7 @@ module tb_cs16;
 `endif
         if (fd != 0) $fclose(fd);
         if (load_ok) begin
-            $readmemh(vec_file, mem);
+            $readmemh(vec_file, mem, 0, count - 1);
             bad = 0;
             for (i = 0; i < count; i = i + 1) begin
                 if (mem[i] === POISON || (^mem[i]) === 1'bx || !pad_ok(mem[i]) ||
