@@ -3,7 +3,6 @@
 //   b = 0 if m >= 2^F, else 2^F - m      UQ7.F -> UQ1.F, exact
 `timescale 1ns/1ps
 `default_nettype none
-`begin_keywords "1364-2005"
 module cs16_clamp #(
     parameter F = 16
 ) (
@@ -24,5 +23,4 @@ module cs16_clamp #(
         if (in_valid) b <= b_next;
     end
 endmodule
-`end_keywords
 `default_nettype wire

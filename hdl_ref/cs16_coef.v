@@ -18,7 +18,6 @@
 // FPGA idiom for its contents). The ROM file holds 1009 hex words, entry i = c(16 + i).
 `timescale 1ns/1ps
 `default_nettype none
-`begin_keywords "1364-2005"
 module cs16_coef #(
     parameter         F_PRE     = 16,
     parameter         C_FRAC    = 16,
@@ -99,5 +98,4 @@ module cs16_coef #(
         if (in_valid) out <= o_next;
     end
 endmodule
-`end_keywords
 `default_nettype wire

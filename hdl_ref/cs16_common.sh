@@ -14,8 +14,9 @@ usage: $(basename "$0") VECTORS COUNT [NAME=VALUE ...] [+seed=S] [+idle=PCT]
   VECTORS      vector file (one hex vector per line, see hdl_ref/README.md)
   COUNT        number of vectors to check (>= 1)
   NAME=VALUE   testbench/pipeline parameter, e.g. F_IN=16 RND_MUL=4 HAS_COEF=1
-               COEF_A=64'd1234567 COEF_ROM=path/to/rom.hex (strings are quoted for you,
-               an existing COEF_ROM path is made absolute)
+               COEF_A=47620416335888 (plain decimal or sized literal like 64'h2b4f...;
+               COEF_A/COEF_B are passed as 128-bit literals), COEF_ROM=path/to/rom.hex
+               (strings are quoted for you, an existing COEF_ROM path is made absolute)
   +seed=S      seed of the random idle-cycle pattern (default 1)
   +idle=PCT    percentage of idle input cycles (default 25)
 USAGE
@@ -38,6 +39,15 @@ cs16_parse_args() {
                 name="${a%%=*}"; val="${a#*=}"
                 if [ "$name" = COEF_ROM ] && [ -e "$val" ]; then
                     val="$(cd "$(dirname "$val")" && pwd)/$(basename "$val")"
+                fi
+                # the 128-bit coefficient constants: plain decimals and literals of any size
+                # become 128-bit literals (Verilator warns on width-mismatched overrides)
+                if [[ "$name" =~ ^COEF_[AB]$ ]]; then
+                    if [[ "$val" =~ ^[0-9]+$ ]]; then
+                        val="128'd$val"
+                    elif [[ "$val" =~ ^[0-9]*\'([bBoOdDhH][0-9a-fA-F_]+)$ ]]; then
+                        val="128'${BASH_REMATCH[1]}"
+                    fi
                 fi
                 if [[ "$val" =~ ^-?[0-9]+$ ]] || [[ "$val" =~ ^[0-9]*\'[sS]?[bBoOdDhH][0-9a-fA-F_]+$ ]] \
                    || [[ "$val" =~ ^\".*\"$ ]]; then

@@ -2,7 +2,6 @@
 // to the pipeline. N = 0 is a wire. No reset: the data is qualified by the pipeline's valid.
 `timescale 1ns/1ps
 `default_nettype none
-`begin_keywords "1364-2005"
 module cs16_delay #(
     parameter W = 8,
     parameter N = 1
@@ -17,17 +16,16 @@ module cs16_delay #(
             /* verilator lint_off UNUSEDSIGNAL */
             wire unused_clk = clk;   // no registers in this configuration
             /* verilator lint_on UNUSEDSIGNAL */
+        end else if (N == 1) begin : g_reg
+            reg [W-1:0] r;
+            always @(posedge clk) r <= d;
+            assign q = r;
         end else begin : g_regs
-            reg [W-1:0] sr [0:N-1];
-            integer k;
-            always @(posedge clk) begin
-                sr[0] <= d;
-                for (k = 1; k < N; k = k + 1)
-                    sr[k] <= sr[k-1];
-            end
-            assign q = sr[N-1];
+            // flat shift register, newest entry in the low W bits
+            reg [W*N-1:0] sr;
+            always @(posedge clk) sr <= {sr[W*(N-1)-1:0], d};
+            assign q = sr[W*N-1 -: W];
         end
     endgenerate
 endmodule
-`end_keywords
 `default_nettype wire

@@ -6,7 +6,6 @@
 // the intended behaviour).
 `timescale 1ns/1ps
 `default_nettype none
-`begin_keywords "1364-2005"
 module cs16_fit #(
     parameter W_IN  = 8,
     parameter W_OUT = 8
@@ -25,5 +24,4 @@ module cs16_fit #(
         end
     endgenerate
 endmodule
-`end_keywords
 `default_nettype wire

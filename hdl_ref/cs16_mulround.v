@@ -6,7 +6,6 @@
 // W_Y must hold every result that can occur (the high bits are dropped otherwise).
 `timescale 1ns/1ps
 `default_nettype none
-`begin_keywords "1364-2005"
 module cs16_mulround #(
     parameter WA  = 17,
     parameter FA  = 16,
@@ -36,5 +35,4 @@ module cs16_mulround #(
         if (in_valid) y <= y_next;
     end
 endmodule
-`end_keywords
 `default_nettype wire

@@ -20,7 +20,6 @@
 // Rounding codes: 0 trunc, 1 ceil, 2 half-up, 3 half-down, 4 half-even.
 `timescale 1ns/1ps
 `default_nettype none
-`begin_keywords "1364-2005"
 module cs16_pipeline #(
     parameter         F_IN      = 16,
     parameter         F_MUL     = 16,
@@ -134,5 +133,4 @@ module cs16_pipeline #(
         end
     endgenerate
 endmodule
-`end_keywords
 `default_nettype wire

@@ -17,7 +17,6 @@
 // values that can occur (truncation = wrap, used deliberately only by OVF wrap).
 `timescale 1ns/1ps
 `default_nettype none
-`begin_keywords "1364-2005"
 module cs16_round #(
     parameter W_IN  = 16,  // width of p
     parameter FROM  = 8,   // fraction bits of p
@@ -67,5 +66,4 @@ module cs16_round #(
         end
     endgenerate
 endmodule
-`end_keywords
 `default_nettype wire

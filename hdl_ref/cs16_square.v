@@ -5,7 +5,6 @@
 // The value never exceeds 1.0, so F+1 output bits always suffice.
 `timescale 1ns/1ps
 `default_nettype none
-`begin_keywords "1364-2005"
 module cs16_square #(
     parameter F_PREV = 16,
     parameter F      = 16,
@@ -32,5 +31,4 @@ module cs16_square #(
         if (in_valid) s_out <= s_next;
     end
 endmodule
-`end_keywords
 `default_nettype wire

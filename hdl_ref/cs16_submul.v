@@ -6,7 +6,6 @@
 // x is UQ1.F_IN (0 ..= 2^F_IN), n is an 11-bit integer (16 ..= 1024).
 `timescale 1ns/1ps
 `default_nettype none
-`begin_keywords "1364-2005"
 module cs16_submul #(
     parameter F_IN  = 16,
     parameter F_MUL = 16,
@@ -36,5 +35,4 @@ module cs16_submul #(
         if (in_valid) m <= m_next;
     end
 endmodule
-`end_keywords
 `default_nettype wire
