@@ -1,4 +1,4 @@
-//! The `glint` command: a thin layer over the library (see `src/cli.rs`).
+//! The `glint` command: a thin layer over the library (see `src/cli/`).
 mod cli;
 
 fn main() {

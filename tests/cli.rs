@@ -16,12 +16,17 @@ fn glint(args: &[&str]) -> (i32, String, String) {
 
 #[test]
 fn eval_q16_json_has_stages_and_references() {
-    let (code, out, err) = glint(&["eval", "--config", "q16", "--n", "128", "--x", "0.99", "--json"]);
+    let (code, out, err) = glint(&[
+        "eval", "--config", "q16", "--n", "128", "--x", "0.99", "--json",
+    ]);
     assert_eq!(code, 0, "{err}");
     let v: serde_json::Value = serde_json::from_str(&out).unwrap();
     let stages = v["stages"].as_array().unwrap();
     let names: Vec<_> = stages.iter().map(|s| s["name"].as_str().unwrap()).collect();
-    assert_eq!(names, ["sub", "mul", "clamp", "sq1", "sq2", "sq3", "sq4", "coef"]);
+    assert_eq!(
+        names,
+        ["sub", "mul", "clamp", "sq1", "sq2", "sq3", "sq4", "coef"]
+    );
     for s in stages {
         assert!(s["bits"].as_str().unwrap().starts_with("0x"));
         assert!(s["value"].is_number());
@@ -33,15 +38,29 @@ fn eval_q16_json_has_stages_and_references() {
     assert!((f["cs16"].as_f64().unwrap() - cs16).abs() < 1e-12);
     assert!((f["cos_n"].as_f64().unwrap() - xq.powi(128)).abs() < 1e-12);
     let lobe = stages[6]["value"].as_f64().unwrap();
-    assert!((lobe - cs16).abs() < 2f64.powi(-11), "lobe {lobe} cs16 {cs16}");
+    assert!(
+        (lobe - cs16).abs() < 2f64.powi(-11),
+        "lobe {lobe} cs16 {cs16}"
+    );
     assert!((cs16 - 0.2634).abs() < 1e-3);
     assert!(v["out"]["bits"].is_string() && v["out"]["value"].is_number());
 }
 
 #[test]
 fn eval_x_bits_equals_real_x() {
-    let (_, a, _) = glint(&["eval", "--config", "q12", "--n", "300", "--x-bits", "0xff0", "--json"]);
-    let (_, b, _) = glint(&["eval", "--config", "q12", "--n", "300", "--x", &(4080.0 / 4096.0).to_string(), "--json"]);
+    let (_, a, _) = glint(&[
+        "eval", "--config", "q12", "--n", "300", "--x-bits", "0xff0", "--json",
+    ]);
+    let (_, b, _) = glint(&[
+        "eval",
+        "--config",
+        "q12",
+        "--n",
+        "300",
+        "--x",
+        &(4080.0 / 4096.0).to_string(),
+        "--json",
+    ]);
     assert_eq!(a, b);
 }
 
@@ -50,26 +69,121 @@ fn bad_inputs_give_one_line_and_status_2() {
     let dir = std::env::temp_dir().join(format!("glint-cli-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let bad_json = dir.join("bad.json");
-    std::fs::write(&bad_json, "{\"name\": \"b\",\n \"model\": \"phong\",\n \"input\": {\"frac\": 16,}\n}").unwrap();
+    std::fs::write(
+        &bad_json,
+        "{\"name\": \"b\",\n \"model\": \"phong\",\n \"input\": {\"frac\": 16,}\n}",
+    )
+    .unwrap();
     let bad_model = dir.join("model.json");
-    std::fs::write(&bad_model, r#"{"name": "b", "model": "fong", "input": {"frac": 16}}"#).unwrap();
+    std::fs::write(
+        &bad_model,
+        r#"{"name": "b", "model": "fong", "input": {"frac": 16}}"#,
+    )
+    .unwrap();
     let wide = dir.join("wide.json");
-    std::fs::write(&wide, r#"{"name": "w", "model": "phong", "input": {"frac": 16}, "mul": {"frac": 60}}"#).unwrap();
+    std::fs::write(
+        &wide,
+        r#"{"name": "w", "model": "phong", "input": {"frac": 16}, "mul": {"frac": 60}}"#,
+    )
+    .unwrap();
     let bad_round = dir.join("round.json");
     std::fs::write(&bad_round, r#"{"name": "r", "model": "phong", "input": {"frac": 16}, "mul": {"frac": 16, "round": "up"}}"#).unwrap();
     let cases: Vec<(Vec<String>, &str)> = vec![
-        (vec!["--n".into(), "2000".into(), "--x".into(), "0.5".into()], "2000"),
-        (vec!["--n".into(), "15".into(), "--x".into(), "0.5".into()], "16..=1024"),
-        (vec!["--n".into(), "100".into(), "--x".into(), "1.5".into()], "1.5"),
-        (vec!["--n".into(), "100".into(), "--x".into(), "-0.1".into()], "-0.1"),
-        (vec!["--n".into(), "100".into(), "--x-bits".into(), "0x10001".into()], "0x10001"),
-        (vec!["--n".into(), "100".into(), "--x".into(), "0.5".into(), "--config".into(), "q99".into()], "q99"),
-        (vec!["--n".into(), "100".into(), "--x".into(), "0.5".into(), "--config".into(), bad_json.display().to_string()], "line 3"),
-        (vec!["--n".into(), "100".into(), "--x".into(), "0.5".into(), "--config".into(), bad_model.display().to_string()], "fong"),
-        (vec!["--n".into(), "100".into(), "--x".into(), "0.5".into(), "--config".into(), wide.display().to_string()], "allowed 4..=48"),
-        (vec!["--n".into(), "100".into(), "--x".into(), "0.5".into(), "--config".into(), bad_round.display().to_string()], "half-even"),
-        (vec!["--n".into(), "abc".into(), "--x".into(), "0.5".into()], "abc"),
-        (vec!["--n".into(), "100".into(), "--x".into(), "0.5".into(), "--nl".into(), "0.5".into()], "--nl"),
+        (
+            vec!["--n".into(), "2000".into(), "--x".into(), "0.5".into()],
+            "2000",
+        ),
+        (
+            vec!["--n".into(), "15".into(), "--x".into(), "0.5".into()],
+            "16..=1024",
+        ),
+        (
+            vec!["--n".into(), "100".into(), "--x".into(), "1.5".into()],
+            "1.5",
+        ),
+        (
+            vec!["--n".into(), "100".into(), "--x".into(), "-0.1".into()],
+            "-0.1",
+        ),
+        (
+            vec![
+                "--n".into(),
+                "100".into(),
+                "--x-bits".into(),
+                "0x10001".into(),
+            ],
+            "0x10001",
+        ),
+        (
+            vec![
+                "--n".into(),
+                "100".into(),
+                "--x".into(),
+                "0.5".into(),
+                "--config".into(),
+                "q99".into(),
+            ],
+            "q99",
+        ),
+        (
+            vec![
+                "--n".into(),
+                "100".into(),
+                "--x".into(),
+                "0.5".into(),
+                "--config".into(),
+                bad_json.display().to_string(),
+            ],
+            "line 3",
+        ),
+        (
+            vec![
+                "--n".into(),
+                "100".into(),
+                "--x".into(),
+                "0.5".into(),
+                "--config".into(),
+                bad_model.display().to_string(),
+            ],
+            "fong",
+        ),
+        (
+            vec![
+                "--n".into(),
+                "100".into(),
+                "--x".into(),
+                "0.5".into(),
+                "--config".into(),
+                wide.display().to_string(),
+            ],
+            "allowed 4..=48",
+        ),
+        (
+            vec![
+                "--n".into(),
+                "100".into(),
+                "--x".into(),
+                "0.5".into(),
+                "--config".into(),
+                bad_round.display().to_string(),
+            ],
+            "half-even",
+        ),
+        (
+            vec!["--n".into(), "abc".into(), "--x".into(), "0.5".into()],
+            "abc",
+        ),
+        (
+            vec![
+                "--n".into(),
+                "100".into(),
+                "--x".into(),
+                "0.5".into(),
+                "--nl".into(),
+                "0.5".into(),
+            ],
+            "--nl",
+        ),
     ];
     for (args, needle) in cases {
         let mut full = vec!["eval".to_string()];

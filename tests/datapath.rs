@@ -25,30 +25,36 @@ fn config(hi: u32) -> impl Strategy<Value = Config> {
         [stage(4, hi), stage(4, hi), stage(4, hi), stage(4, hi)],
         (4..=hi, 4..=hi, round()),
         prop::option::of((4..=hi, round(), 4..=hi)),
-        prop::sample::select(vec![CoefSource::Paper, CoefSource::Classical, CoefSource::Exact]),
+        prop::sample::select(vec![
+            CoefSource::Paper,
+            CoefSource::Classical,
+            CoefSource::Exact,
+        ]),
     )
-        .prop_map(|(model, fin, mul, square, (nli, nlf, nlr), cm, coef)| Config {
-            name: "random".into(),
-            model,
-            coef,
-            input: InputSpec { frac: fin },
-            mul,
-            square,
-            nl: model.uses_nl().then_some(NlSpec {
-                input_frac: nli,
-                frac: nlf,
-                round: nlr,
-            }),
-            coef_mul: cm.map(|(frac, round, const_frac)| CoefMulSpec {
-                int: 9,
-                frac,
-                round,
-                overflow: Overflow::Saturate,
-                const_frac: Some(const_frac),
-                const_int: Some(9),
-                const_round: None,
-            }),
-        })
+        .prop_map(
+            |(model, fin, mul, square, (nli, nlf, nlr), cm, coef)| Config {
+                name: "random".into(),
+                model,
+                coef,
+                input: InputSpec { frac: fin },
+                mul,
+                square,
+                nl: model.uses_nl().then_some(NlSpec {
+                    input_frac: nli,
+                    frac: nlf,
+                    round: nlr,
+                }),
+                coef_mul: cm.map(|(frac, round, const_frac)| CoefMulSpec {
+                    int: 9,
+                    frac,
+                    round,
+                    overflow: Overflow::Saturate,
+                    const_frac: Some(const_frac),
+                    const_int: Some(9),
+                    const_round: None,
+                }),
+            },
+        )
 }
 
 fn nl_one(p: &Pipeline) -> Option<u64> {
@@ -134,7 +140,10 @@ fn presets_build_and_have_every_stage() {
         let c = Config::preset(name).unwrap();
         let p = Pipeline::new(&c).unwrap();
         let names: Vec<_> = p.stages().iter().map(|s| s.kind.name()).collect();
-        assert_eq!(names, ["sub", "mul", "clamp", "sq1", "sq2", "sq3", "sq4", "coef"]);
+        assert_eq!(
+            names,
+            ["sub", "mul", "clamp", "sq1", "sq2", "sq3", "sq4", "coef"]
+        );
         let f: u32 = name[1..].parse().unwrap();
         assert!(p.stages().iter().all(|s| s.format.frac == f));
     }
@@ -159,9 +168,16 @@ fn only_requested_stages_exist() {
 #[test]
 fn input_errors_are_one_line_and_name_the_input() {
     let p = Pipeline::new(&Config::preset("q8").unwrap()).unwrap();
-    for (x, n, what) in [(257, 100, "x code"), (0, 15, "n = 15"), (0, 1025, "n = 1025")] {
+    for (x, n, what) in [
+        (257, 100, "x code"),
+        (0, 15, "n = 15"),
+        (0, 1025, "n = 1025"),
+    ] {
         let e = p.eval(x, n, None).unwrap_err().to_string();
-        assert!(e.contains(what) && e.contains("allowed") && !e.contains('\n'), "{e}");
+        assert!(
+            e.contains(what) && e.contains("allowed") && !e.contains('\n'),
+            "{e}"
+        );
     }
     assert!(p.eval(0, 100, Some(1)).is_err());
 }
@@ -171,7 +187,10 @@ fn too_narrow_coefficient_is_refused() {
     let mut c = Config::preset("q16").unwrap();
     c.coef_mul.as_mut().unwrap().const_int = Some(4);
     let e = Pipeline::new(&c).unwrap_err().to_string();
-    assert!(e.contains("const_int = 4") && e.contains("needs 8 integer bits"), "{e}");
+    assert!(
+        e.contains("const_int = 4") && e.contains("needs 8 integer bits"),
+        "{e}"
+    );
 }
 
 #[test]
@@ -181,7 +200,10 @@ fn config_json_roundtrips_and_rejects_unknown_keys() {
     assert_eq!(Config::from_json(&text, "t").unwrap(), c);
     let bad = text.replacen("\"model\"", "\"modle\"", 1);
     let e = Config::from_json(&bad, "t.json").unwrap_err().to_string();
-    assert!(e.contains("modle") && e.contains("line") && e.contains("column"), "{e}");
+    assert!(
+        e.contains("modle") && e.contains("line") && e.contains("column"),
+        "{e}"
+    );
     let bad = text.replacen("\"trunc\"", "\"nearest\"", 1);
     let e = Config::from_json(&bad, "t.json").unwrap_err().to_string();
     assert!(e.contains("nearest") && e.contains("half-even"), "{e}");

@@ -55,11 +55,7 @@ fn wrap_and_saturate_by_definition() {
     for signed in [false, true] {
         for int in 1..=4 {
             for frac in 0..=3 {
-                let f = Format {
-                    int,
-                    frac,
-                    signed,
-                };
+                let f = Format { int, frac, signed };
                 let m = 1i128 << f.width();
                 for raw in -100i128..=100 {
                     let w = f.overflow(raw, Overflow::Wrap);

@@ -60,7 +60,10 @@ impl FromStr for CoefSource {
             .find(|c| c.name() == s)
             .ok_or_else(|| {
                 let names: Vec<_> = CoefSource::ALL.iter().map(|c| c.name()).collect();
-                format!("unknown coefficient source '{s}' (allowed: {})", names.join(", "))
+                format!(
+                    "unknown coefficient source '{s}' (allowed: {})",
+                    names.join(", ")
+                )
             })
     }
 }

@@ -77,12 +77,14 @@ impl Explain {
         let cfg = p.config();
         let xin = p.input_format();
         let xv = xin.to_f64(x as i128);
-        let nlv = p
-            .nl
-            .as_ref()
-            .zip(nl)
-            .map(|(s, v)| crate::format::to_f64(v as i128, s.input_frac));
-        let (cs, cn) = (reference::cs16(xv, n as f64), reference::cos_n(xv, n as f64));
+        let nlv =
+            p.nl.as_ref()
+                .zip(nl)
+                .map(|(s, v)| crate::format::to_f64(v as i128, s.input_frac));
+        let (cs, cn) = (
+            reference::cs16(xv, n as f64),
+            reference::cos_n(xv, n as f64),
+        );
         let mut scale = nlv.unwrap_or(1.0);
         if p.coef.is_some() {
             scale *= coef_f64(cfg.coef, cfg.model, n as f64);

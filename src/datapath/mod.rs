@@ -14,6 +14,6 @@ pub mod stage;
 
 pub use bound::rounding_error;
 pub use coef::{coef_f64, CoefForm, Coefficient, N_COUNT, N_MAX, N_MIN};
-pub use explain::{quantize_unit, Bits, Explain, F64Refs, StageOut};
 pub use config::{CoefMulSpec, CoefSource, Config, InputSpec, NlSpec, StageSpec, PRESETS};
+pub use explain::{quantize_unit, Bits, Explain, F64Refs, StageOut};
 pub use pipeline::{CoefStage, NlStage, Pipeline, Requant, StageInfo, StageKind, Tap, Trace};

@@ -384,11 +384,7 @@ impl Pipeline {
             );
             tap(StageKind::Coef, s, c.out);
         }
-        Ok(Trace {
-            taps,
-            lobe,
-            out: s,
-        })
+        Ok(Trace { taps, lobe, out: s })
     }
 
     /// Evaluate slices (struct of arrays) through the branch-free [`Requant`] path: the

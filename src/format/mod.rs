@@ -102,10 +102,16 @@ impl fmt::Display for Round {
 impl FromStr for Round {
     type Err = String;
     fn from_str(s: &str) -> Result<Self, String> {
-        Round::ALL.into_iter().find(|r| r.name() == s).ok_or_else(|| {
-            let names: Vec<_> = Round::ALL.iter().map(|r| r.name()).collect();
-            format!("unknown rounding mode '{s}' (allowed: {})", names.join(", "))
-        })
+        Round::ALL
+            .into_iter()
+            .find(|r| r.name() == s)
+            .ok_or_else(|| {
+                let names: Vec<_> = Round::ALL.iter().map(|r| r.name()).collect();
+                format!(
+                    "unknown rounding mode '{s}' (allowed: {})",
+                    names.join(", ")
+                )
+            })
     }
 }
 
@@ -307,7 +313,11 @@ impl Format {
         let scaled = v * (self.frac as f64).exp2();
         // Beyond ±2^120 raw no format here can hold the value: it saturates whatever `ovf`.
         if scaled.abs() >= 2f64.powi(120) {
-            return Some(if scaled > 0.0 { self.max_raw() } else { self.min_raw() });
+            return Some(if scaled > 0.0 {
+                self.max_raw()
+            } else {
+                self.min_raw()
+            });
         }
         let floor = scaled.floor();
         let rem = scaled - floor; // exact for |scaled| < 2^52; beyond that rem is 0

@@ -50,11 +50,20 @@ impl Kernel {
 
     /// The lobe and the final output of every sample (`nl` is required when the pipeline has
     /// the N·L multiply and ignored otherwise).
-    pub fn eval(&self, x: &[u64], n: &[u16], nl: Option<&[u64]>, lobe: &mut [u64], out: &mut [u64]) {
+    pub fn eval(
+        &self,
+        x: &[u64],
+        n: &[u16],
+        nl: Option<&[u64]>,
+        lobe: &mut [u64],
+        out: &mut [u64],
+    ) {
         assert!(x.len() == n.len() && x.len() == lobe.len() && x.len() == out.len());
         assert!(self.p.nl.is_none() || nl.is_some_and(|v| v.len() == x.len()));
         for i in 0..x.len() {
-            let (l, o) = self.p.eval_unchecked(x[i], n[i] as u32, nl.map_or(0, |v| v[i]));
+            let (l, o) = self
+                .p
+                .eval_unchecked(x[i], n[i] as u32, nl.map_or(0, |v| v[i]));
             lobe[i] = l as u64;
             out[i] = o as u64;
         }

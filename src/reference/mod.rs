@@ -112,7 +112,15 @@ pub fn lobe_cosine(model: Model, l: [f64; 3], v: [f64; 3], n: [f64; 3]) -> f64 {
 
 /// The BRDF value `coef · lobe(lobe_cosine)` of `model` for unit vectors L, V, N (zero when L
 /// or V is below the surface). The N·L factor of the rendering equation is not part of it.
-pub fn brdf(model: Model, coef: f64, n: f64, kind: LobeKind, l: [f64; 3], v: [f64; 3], nrm: [f64; 3]) -> f64 {
+pub fn brdf(
+    model: Model,
+    coef: f64,
+    n: f64,
+    kind: LobeKind,
+    l: [f64; 3],
+    v: [f64; 3],
+    nrm: [f64; 3],
+) -> f64 {
     let _ = (model, coef, n, kind, l, v, nrm);
     todo!()
 }

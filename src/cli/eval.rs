@@ -1,26 +1,11 @@
-//! Argument parsing and exit codes. Every subcommand is a call into the library; errors are
-//! printed as one line on stderr with exit status 2 (1 is reserved for "checked and found
-//! different", e.g. `verify` and `check`).
+//! `glint eval`: one sample through every stage.
 
-use clap::{Args, Parser, Subcommand};
+use clap::Args;
 use glint::datapath::{quantize_unit, Config, Explain, Pipeline};
 use glint::{Error, Result};
 
-#[derive(Parser)]
-#[command(name = "glint", version, about = "Bit-accurate cs_16 specular datapath: model, sweeps, golden vectors, RTL")]
-struct Cli {
-    #[command(subcommand)]
-    cmd: Cmd,
-}
-
-#[derive(Subcommand)]
-enum Cmd {
-    /// Evaluate one sample: every stage's bits and value, and the f64 references.
-    Eval(EvalArgs),
-}
-
 #[derive(Args)]
-struct EvalArgs {
+pub struct EvalArgs {
     /// A preset (q8, q12, q16, q24) or the path of a JSON config.
     #[arg(long, default_value = "q16")]
     config: String,
@@ -46,14 +31,21 @@ fn parse_code(s: &str, what: &str) -> Result<u64> {
         Some(h) => u64::from_str_radix(h, 16),
         None => s.parse(),
     };
-    r.map_err(|_| Error::Input(format!("{what} '{s}' is not an integer code (decimal or 0x hex)")))
+    r.map_err(|_| {
+        Error::Input(format!(
+            "{what} '{s}' is not an integer code (decimal or 0x hex)"
+        ))
+    })
 }
 
-fn eval(a: EvalArgs) -> Result<i32> {
+pub fn run(a: EvalArgs) -> Result<i32> {
     let cfg = Config::load(&a.config)?;
     let p = Pipeline::new(&cfg)?;
     if !(16..=1024).contains(&a.n) {
-        return Err(Error::Input(format!("--n {} is out of range (allowed 16..=1024)", a.n)));
+        return Err(Error::Input(format!(
+            "--n {} is out of range (allowed 16..=1024)",
+            a.n
+        )));
     }
     let x = match (a.x, &a.x_bits) {
         (Some(v), _) => quantize_unit(v, p.f_in, "--x")?,
@@ -88,38 +80,12 @@ fn eval(a: EvalArgs) -> Result<i32> {
     };
     let e = Explain::new(&p, x, a.n, nl)?;
     if a.json {
-        println!("{}", serde_json::to_string_pretty(&e).expect("serializable"));
+        println!(
+            "{}",
+            serde_json::to_string_pretty(&e).expect("serializable")
+        );
     } else {
         print!("{}", e.to_text());
     }
     Ok(0)
-}
-
-/// Run the command line; returns the exit status.
-pub fn main() -> i32 {
-    let cli = match Cli::try_parse() {
-        Ok(c) => c,
-        Err(e) => {
-            use clap::error::ErrorKind::*;
-            if matches!(e.kind(), DisplayHelp | DisplayVersion | DisplayHelpOnMissingArgumentOrSubcommand) {
-                let _ = e.print();
-                return if e.kind() == DisplayHelpOnMissingArgumentOrSubcommand { 2 } else { 0 };
-            }
-            // One line: clap's first line, without its usage block.
-            let text = e.render().to_string();
-            let first = text.lines().next().unwrap_or("invalid arguments");
-            eprintln!("glint: {}", first.trim_start_matches("error: "));
-            return 2;
-        }
-    };
-    let r = match cli.cmd {
-        Cmd::Eval(a) => eval(a),
-    };
-    match r {
-        Ok(code) => code,
-        Err(e) => {
-            eprintln!("glint: {e}");
-            2
-        }
-    }
 }

@@ -1,0 +1,62 @@
+//! Argument parsing and exit codes. Every subcommand is a call into the library; errors are
+//! printed as one line on stderr with exit status 2 (1 is reserved for "checked and found
+//! different", e.g. `verify` and `check`).
+//!
+//! One file per subcommand: its `clap` arguments and a `run` that calls the library.
+
+mod eval;
+
+use clap::{Parser, Subcommand};
+
+#[derive(Parser)]
+#[command(
+    name = "glint",
+    version,
+    about = "Bit-accurate cs_16 specular datapath: model, sweeps, golden vectors, RTL"
+)]
+struct Cli {
+    #[command(subcommand)]
+    cmd: Cmd,
+}
+
+#[derive(Subcommand)]
+enum Cmd {
+    /// Evaluate one sample: every stage's bits and value, and the f64 references.
+    Eval(eval::EvalArgs),
+}
+
+/// Run the command line; returns the exit status.
+pub fn main() -> i32 {
+    let cli = match Cli::try_parse() {
+        Ok(c) => c,
+        Err(e) => {
+            use clap::error::ErrorKind::*;
+            if matches!(
+                e.kind(),
+                DisplayHelp | DisplayVersion | DisplayHelpOnMissingArgumentOrSubcommand
+            ) {
+                let _ = e.print();
+                return if e.kind() == DisplayHelpOnMissingArgumentOrSubcommand {
+                    2
+                } else {
+                    0
+                };
+            }
+            // One line: clap's first line, without its usage block.
+            let text = e.render().to_string();
+            let first = text.lines().next().unwrap_or("invalid arguments");
+            eprintln!("glint: {}", first.trim_start_matches("error: "));
+            return 2;
+        }
+    };
+    let r = match cli.cmd {
+        Cmd::Eval(a) => eval::run(a),
+    };
+    match r {
+        Ok(code) => code,
+        Err(e) => {
+            eprintln!("glint: {e}");
+            2
+        }
+    }
+}
