@@ -84,7 +84,7 @@ proptest! {
         let one = 1u64 << p.f_in;
         prop_assert_eq!(p.eval(one, n, nl_one(&p)).unwrap().lobe, 1u128 << cfg.square[3].frac);
         // smallest d with n·d >= 16 exactly: d = ceil(16·2^F / n); any x at or below 1 − d
-        let dmin = ((16u128 << p.f_in) + n as u128 - 1) / n as u128;
+        let dmin = (16u128 << p.f_in).div_ceil(n as u128);
         if dmin <= one as u128 {
             let x = ((one as u128 - dmin) as f64 * t) as u64;
             prop_assert_eq!(p.eval(x, n, nl_one(&p)).unwrap().lobe, 0);

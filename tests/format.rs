@@ -31,7 +31,6 @@ fn by_definition(raw: i128, s: u32, round: Round) -> i128 {
                 hi
             }
         }
-        Round::Trunc | Round::Ceil => unreachable!(),
     }
 }
 

@@ -65,9 +65,14 @@ macro_rules! oracle_suite {
                 // n·d exactly, then /16 as 4 more fraction bits, rounded back to F.
                 let nd = d.wide_mul(FixedU32::<U0>::from_num(n)); // FixedU64<F>
                 let m_bits = drop_bits_u64!(U4, nd.to_bits(), mode);
-                let m = FixedU32::<$F>::from_bits(m_bits as u32);
-                let one = FixedU32::<$F>::from_num(1);
-                let mut s = if m >= one { FixedU32::<$F>::ZERO } else { one - m };
+                // m ≤ 64 needs 7 integer bits: keep it in a 64-bit type (UQ1.31 cannot hold it).
+                let m = FixedU64::<$F>::from_bits(m_bits);
+                let one = FixedU64::<$F>::from_num(1);
+                let mut s = if m >= one {
+                    FixedU32::<$F>::ZERO
+                } else {
+                    FixedU32::<$F>::from_num(one - m)
+                };
                 for _ in 0..4 {
                     let sq = s.wide_mul(s); // FixedU64<2F>
                     s = FixedU32::<$F>::from_bits(drop_bits_u64!($F, sq.to_bits(), mode) as u32);

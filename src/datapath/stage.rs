@@ -31,6 +31,8 @@ pub fn mul(d: u128, n: u32, f_in: u32, f_mul: u32, round: Round) -> u128 {
 /// assert_eq!(clamp(16, 4), 0);
 /// assert_eq!(clamp(12, 4), 4);
 /// ```
+// Written as the contract states it; the batch path uses `saturating_sub`.
+#[allow(clippy::implicit_saturating_sub)]
 pub fn clamp(m: u128, f_mul: u32) -> u128 {
     let one = 1u128 << f_mul;
     if m >= one {
