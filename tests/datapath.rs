@@ -208,3 +208,98 @@ fn config_json_roundtrips_and_rejects_unknown_keys() {
     let e = Config::from_json(&bad, "t.json").unwrap_err().to_string();
     assert!(e.contains("nearest") && e.contains("half-even"), "{e}");
 }
+
+/// The exact product each rounding stage rounds, recomputed from the taps, and its dropped bits.
+fn stage_product(
+    p: &Pipeline,
+    t: &glint::datapath::Trace,
+    n: u32,
+    nl: Option<u64>,
+    k: usize,
+) -> (u128, u32) {
+    use glint::datapath::StageKind::*;
+    let st = p.stages();
+    let prev = if k > 0 { t.taps[k - 1].bits } else { 0 };
+    let prev_frac = if k > 0 { st[k - 1].format.frac } else { 0 };
+    match st[k].kind {
+        Mul => (
+            t.taps[0].bits * n as u128,
+            p.f_in + 4 - st[k].format.frac.min(p.f_in + 4),
+        ),
+        Sq1 | Sq2 | Sq3 | Sq4 => (
+            prev * prev,
+            (2 * prev_frac).saturating_sub(st[k].format.frac),
+        ),
+        Nl => {
+            let s = p.nl.unwrap();
+            (
+                prev * nl.unwrap() as u128,
+                (prev_frac + s.input_frac).saturating_sub(s.frac),
+            )
+        }
+        Coef => {
+            let c = p.coef.as_ref().unwrap();
+            (
+                prev * c.coef.raw(n),
+                (prev_frac + c.coef.format.frac).saturating_sub(c.out.frac),
+            )
+        }
+        Sub | Clamp => (0, 0),
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(40))]
+
+    /// Every case the tie constructor labels a tie is one (checked from the taps), and every
+    /// stage whose dropped bits can meet a tie on the grid gets at least one.
+    #[test]
+    fn constructed_ties_are_ties(cfg in config(24)) {
+        use glint::datapath::{HardClass, StageKind};
+        let p = Pipeline::new(&cfg).unwrap();
+        let hard = p.hard_cases();
+        let stages = p.stages();
+        for c in &hard {
+            if let HardClass::Tie(kind) = c.class {
+                let t = p.eval(c.x, c.n as u32, c.nl).unwrap();
+                let k = stages.iter().position(|s| s.kind == kind).unwrap();
+                let (prod, s) = stage_product(&p, &t, c.n as u32, c.nl, k);
+                prop_assert!(s > 0 && prod & ((1u128 << s) - 1) == 1u128 << (s - 1),
+                    "{kind:?} x={:#x} n={} not a tie", c.x, c.n);
+            }
+        }
+        // mul ties exist whenever bits are dropped and n is odd (n = 17 is searched)
+        if p.mul.s > 0 {
+            prop_assert!(hard.iter().any(|c| c.class == HardClass::Tie(StageKind::Mul)));
+        }
+    }
+}
+
+#[test]
+fn hard_cases_cover_corners_and_clamp_edges() {
+    use glint::datapath::HardClass;
+    for name in PRESETS {
+        let p = Pipeline::new(&Config::preset(name).unwrap()).unwrap();
+        let h = p.hard_cases();
+        let one = 1u64 << p.f_in;
+        for n in [16u16, 17, 1023, 1024] {
+            for x in [0, 1, one - 1, one] {
+                assert!(h
+                    .iter()
+                    .any(|c| c.x == x && c.n == n && c.class == HardClass::Corner));
+            }
+        }
+        // clamp edges: for each n, one lit code whose predecessor is dark
+        for c in h.iter().filter(|c| c.class == HardClass::ClampEdge) {
+            let lobe_here = p.eval(c.x, c.n as u32, None).unwrap().taps[2].bits;
+            let other = if lobe_here > 0 { c.x - 1 } else { c.x + 1 };
+            let lobe_other = p.eval(other, c.n as u32, None).unwrap().taps[2].bits;
+            assert!(
+                (lobe_here > 0) != (lobe_other > 0),
+                "{name} x={:#x} n={}",
+                c.x,
+                c.n
+            );
+        }
+    }
+}

@@ -9,6 +9,7 @@ mod bound;
 mod coef;
 mod config;
 mod explain;
+mod hard;
 mod pipeline;
 pub mod stage;
 
@@ -16,4 +17,5 @@ pub use bound::rounding_error;
 pub use coef::{coef_f64, CoefForm, Coefficient, N_COUNT, N_MAX, N_MIN};
 pub use config::{CoefMulSpec, CoefSource, Config, InputSpec, NlSpec, StageSpec, PRESETS};
 pub use explain::{quantize_unit, Bits, Explain, F64Refs, StageOut};
+pub use hard::{square_tie_operands, tie_operands, HardCase, HardClass, TIE_NS};
 pub use pipeline::{CoefStage, NlStage, Pipeline, Requant, StageInfo, StageKind, Tap, Trace};

@@ -1,0 +1,248 @@
+//! The hard cases of a built pipeline: the corners of the input space, the codes on both
+//! sides of the clamp (m = 1) for every n, and inputs that make each rounding stage meet an
+//! exact tie. Sweeps add them to sampled runs and golden vectors lead with them.
+//!
+//! Ties are constructed, not searched for at random: every stage is monotone in x, so a
+//! wanted value at a stage's input is found by bisection over x; which values make the
+//! stage's dropped bits exactly one half follows from 2-adic arithmetic (see
+//! [`tie_operands`]).
+
+use super::{Pipeline, StageKind, N_MAX, N_MIN};
+use serde::Serialize;
+
+/// Why an input is hard.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, PartialOrd, Ord)]
+#[serde(rename_all = "kebab-case")]
+pub enum HardClass {
+    /// x ∈ {0, 1 LSB, 1 − 1 LSB, 1} × n ∈ {16, 17, 1023, 1024} (× N·L corners).
+    Corner,
+    /// The last lit code and the first clamped code (m reaches 1), for every n.
+    ClampEdge,
+    /// The stage's rounding meets an exact tie.
+    Tie(StageKind),
+}
+
+impl HardClass {
+    /// A short name for manifests and reports (`corner`, `clamp-edge`, `tie-sq2`, ...).
+    ///
+    /// ```
+    /// use glint::datapath::{HardClass, StageKind};
+    /// assert_eq!(HardClass::Tie(StageKind::Sq2).name(), "tie-sq2");
+    /// ```
+    pub fn name(&self) -> String {
+        match self {
+            HardClass::Corner => "corner".into(),
+            HardClass::ClampEdge => "clamp-edge".into(),
+            HardClass::Tie(k) => format!("tie-{}", k.name()),
+        }
+    }
+}
+
+/// One hard input.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize)]
+pub struct HardCase {
+    pub x: u64,
+    pub n: u16,
+    /// N·L code when the pipeline has the N·L multiply.
+    pub nl: Option<u64>,
+    pub class: HardClass,
+}
+
+/// The exponents the tie search uses (the corners, powers of two and odd values in between).
+pub const TIE_NS: [u32; 12] = [16, 17, 24, 64, 100, 127, 255, 256, 511, 768, 1023, 1024];
+
+/// `a^-1 mod 2^k` for odd `a` (Newton iteration).
+fn inv_mod_pow2(a: u128, k: u32) -> u128 {
+    let mut x: u128 = 1;
+    for _ in 0..7 {
+        x = x.wrapping_mul(2u128.wrapping_sub(a.wrapping_mul(x)));
+    }
+    if k >= 128 {
+        x
+    } else {
+        x & ((1u128 << k) - 1)
+    }
+}
+
+/// The operands `v` in `1..=limit` for which `v · c` has its lowest `s` bits equal to exactly
+/// one half (`2^(s−1)`): with `c = 2^t·c'` (c' odd) they are
+/// `v ≡ 2^(s−1−t) · c'^−1 (mod 2^(s−t))`, and none when `t ≥ s`. Returns up to `count` of
+/// them, the largest first (the lit end of the lobe).
+///
+/// ```
+/// use glint::datapath::tie_operands;
+/// for v in tie_operands(5, 4, 1000, 3) {
+///     assert_eq!((v * 5) % 16, 8);
+/// }
+/// assert!(tie_operands(16, 4, 1000, 3).is_empty());
+/// ```
+pub fn tie_operands(c: u128, s: u32, limit: u128, count: usize) -> Vec<u128> {
+    if s == 0 || c == 0 {
+        return vec![];
+    }
+    let t = c.trailing_zeros();
+    if t >= s {
+        return vec![];
+    }
+    let modulus = 1u128 << (s - t);
+    let odd = c >> t;
+    let v0 = ((1u128 << (s - 1 - t)) * inv_mod_pow2(odd, s - t)) % modulus;
+    if v0 > limit {
+        return vec![];
+    }
+    let top = v0 + (limit - v0) / modulus * modulus;
+    (0..count as u128)
+        .map_while(|k| top.checked_sub(k * modulus).filter(|&v| v >= v0.max(1)))
+        .collect()
+}
+
+/// The values `v` in `1..=limit` whose square has its lowest `s` bits equal to one half:
+/// `v = 2^((s−1)/2) · odd`, which exist only for odd `s`. Up to `count`, spread over the range.
+///
+/// ```
+/// use glint::datapath::square_tie_operands;
+/// for v in square_tie_operands(5, 200, 4) {
+///     assert_eq!((v * v) % 32, 16);
+/// }
+/// assert!(square_tie_operands(4, 200, 4).is_empty());
+/// ```
+pub fn square_tie_operands(s: u32, limit: u128, count: usize) -> Vec<u128> {
+    if s == 0 || s % 2 == 0 {
+        return vec![];
+    }
+    let unit = 1u128 << ((s - 1) / 2);
+    let odds = (limit / unit + 1) / 2; // odd multipliers 1, 3, ... with unit·odd ≤ limit
+    if odds == 0 {
+        return vec![];
+    }
+    let count = (count as u128).min(odds);
+    (0..count)
+        .map(|i| {
+            // spread the picks from the top of the range downwards
+            let j = odds - 1 - i * (odds - 1) / count.max(1);
+            unit * (2 * j + 1)
+        })
+        .collect()
+}
+
+impl Pipeline {
+    /// The value stage `k` (index into [`Pipeline::stages`]) outputs for input x.
+    fn tap_at(&self, x: u64, n: u32, nl: Option<u64>, k: usize) -> u128 {
+        self.eval(x, n, nl).expect("valid inputs").taps[k].bits
+    }
+
+    /// The smallest x whose stage-`k` output is at least `v` (the stages up to `sq4` are
+    /// non-decreasing in x; `sub` and `mul` are non-increasing, handled by the caller).
+    fn bisect_x(&self, n: u32, nl: Option<u64>, k: usize, v: u128) -> Option<u64> {
+        let one = 1u64 << self.f_in;
+        if self.tap_at(one, n, nl, k) < v {
+            return None;
+        }
+        let (mut lo, mut hi) = (0u64, one);
+        while lo < hi {
+            let mid = lo + (hi - lo) / 2;
+            if self.tap_at(mid, n, nl, k) >= v {
+                hi = mid;
+            } else {
+                lo = mid + 1;
+            }
+        }
+        Some(lo)
+    }
+
+    /// The hard cases of this pipeline (deduplicated, in a fixed order).
+    ///
+    /// ```
+    /// use glint::datapath::{Config, HardClass, Pipeline};
+    /// let p = Pipeline::new(&Config::preset("q12").unwrap()).unwrap();
+    /// let h = p.hard_cases();
+    /// assert!(h.iter().any(|c| c.x == 4096 && c.n == 1024));
+    /// // every n has its two clamp-edge codes
+    /// assert_eq!(h.iter().filter(|c| c.class == HardClass::ClampEdge).count(), 2 * 1009);
+    /// ```
+    pub fn hard_cases(&self) -> Vec<HardCase> {
+        let one = 1u64 << self.f_in;
+        let nl_one = self.nl.as_ref().map(|s| 1u64 << s.input_frac);
+        let mut out = Vec::new();
+        let mut push = |x: u64, n: u32, nl: Option<u64>, class| {
+            out.push(HardCase {
+                x,
+                n: n as u16,
+                nl,
+                class,
+            })
+        };
+        // Corners.
+        let nls: Vec<Option<u64>> = match nl_one {
+            None => vec![None],
+            Some(o) => vec![Some(0), Some(1), Some(o - 1), Some(o)],
+        };
+        for n in [16, 17, 1023, 1024] {
+            for x in [0, 1, one - 1, one] {
+                for &nl in &nls {
+                    push(x, n, nl, HardClass::Corner);
+                }
+            }
+        }
+        // Clamp edge: the largest d (smallest x) that is still lit, and the next code.
+        let clamp_k = 2;
+        for n in N_MIN..=N_MAX {
+            if let Some(x) = self.bisect_x(n, nl_one, clamp_k, 1) {
+                push(x, n, nl_one, HardClass::ClampEdge);
+                if x > 0 {
+                    push(x - 1, n, nl_one, HardClass::ClampEdge);
+                }
+            }
+        }
+        // Ties, stage by stage.
+        let stages = self.stages();
+        for n in TIE_NS {
+            // mul: p = n·d, d = 1 − x is chosen directly.
+            for d in tie_operands(n as u128, self.mul.s, one as u128, 3) {
+                push(one - d as u64, n, nl_one, HardClass::Tie(StageKind::Mul));
+            }
+            for (k, st) in stages.iter().enumerate() {
+                let (kind, targets): (StageKind, Vec<(u128, Option<u64>)>) = match st.kind {
+                    StageKind::Sq1 | StageKind::Sq2 | StageKind::Sq3 | StageKind::Sq4 => {
+                        let r = self.sq[k - 3];
+                        let limit = 1u128 << stages[k - 1].format.frac;
+                        let t = square_tie_operands(r.s, limit, 4);
+                        (st.kind, t.into_iter().map(|v| (v, nl_one)).collect())
+                    }
+                    StageKind::Nl => {
+                        // lobe · nl: choose nl for the lobe of a few lit inputs.
+                        let s = self.nl.unwrap();
+                        let mut v = vec![];
+                        for x in [one, one - 1, one - (one >> 6)] {
+                            let lobe = self.eval(x, n, nl_one).unwrap().lobe;
+                            for nl in tie_operands(lobe, s.rq.s, 1u128 << s.input_frac, 1) {
+                                v.push((x as u128, Some(nl as u64)));
+                            }
+                        }
+                        (st.kind, v)
+                    }
+                    StageKind::Coef => {
+                        let c = self.coef.as_ref().unwrap();
+                        let limit = 1u128 << stages[k - 1].format.frac;
+                        let t = tie_operands(c.coef.raw(n), c.rq.s, limit, 4);
+                        (st.kind, t.into_iter().map(|v| (v, nl_one)).collect())
+                    }
+                    _ => continue,
+                };
+                for (v, nl) in targets {
+                    if kind == StageKind::Nl {
+                        push(v as u64, n, nl, HardClass::Tie(kind));
+                    } else if let Some(x) = self.bisect_x(n, nl, k - 1, v) {
+                        // the smallest x reaching v; it is a tie only if v is hit exactly
+                        if self.tap_at(x, n, nl, k - 1) == v {
+                            push(x, n, nl, HardClass::Tie(kind));
+                        }
+                    }
+                }
+            }
+        }
+        let mut seen = std::collections::HashSet::new();
+        out.retain(|c| seen.insert(*c));
+        out
+    }
+}
