@@ -107,11 +107,11 @@ pub fn tie_operands(c: u128, s: u32, limit: u128, count: usize) -> Vec<u128> {
 /// assert!(square_tie_operands(4, 200, 4).is_empty());
 /// ```
 pub fn square_tie_operands(s: u32, limit: u128, count: usize) -> Vec<u128> {
-    if s == 0 || s % 2 == 0 {
+    if s == 0 || s.is_multiple_of(2) {
         return vec![];
     }
     let unit = 1u128 << ((s - 1) / 2);
-    let odds = (limit / unit + 1) / 2; // odd multipliers 1, 3, ... with unit·odd ≤ limit
+    let odds = (limit / unit).div_ceil(2); // odd multipliers 1, 3, ... with unit·odd ≤ limit
     if odds == 0 {
         return vec![];
     }
