@@ -68,15 +68,26 @@ impl FromStr for CoefSource {
     }
 }
 
-fn frac<'de, D: Deserializer<'de>>(d: D) -> std::result::Result<u32, D::Error> {
+/// A width read from JSON and checked against its range inside deserialization, so that the
+/// error carries the line and column.
+fn ranged<'de, D: Deserializer<'de>>(
+    d: D,
+    lo: u32,
+    hi: u32,
+    what: &str,
+) -> std::result::Result<u32, D::Error> {
     let v = u32::deserialize(d)?;
-    if (MIN_FRAC..=MAX_FRAC).contains(&v) {
+    if (lo..=hi).contains(&v) {
         Ok(v)
     } else {
         Err(serde::de::Error::custom(format!(
-            "fraction width {v} is out of range (allowed {MIN_FRAC}..={MAX_FRAC})"
+            "{what} {v} is out of range (allowed {lo}..={hi})"
         )))
     }
+}
+
+fn frac<'de, D: Deserializer<'de>>(d: D) -> std::result::Result<u32, D::Error> {
+    ranged(d, MIN_FRAC, MAX_FRAC, "fraction width")
 }
 
 fn opt_frac<'de, D: Deserializer<'de>>(d: D) -> std::result::Result<Option<u32>, D::Error> {
@@ -84,14 +95,7 @@ fn opt_frac<'de, D: Deserializer<'de>>(d: D) -> std::result::Result<Option<u32>,
 }
 
 fn int_bits<'de, D: Deserializer<'de>>(d: D) -> std::result::Result<u32, D::Error> {
-    let v = u32::deserialize(d)?;
-    if (1..=MAX_COEF_INT).contains(&v) {
-        Ok(v)
-    } else {
-        Err(serde::de::Error::custom(format!(
-            "integer width {v} is out of range (allowed 1..={MAX_COEF_INT})"
-        )))
-    }
+    ranged(d, 1, MAX_COEF_INT, "integer width")
 }
 
 fn opt_int_bits<'de, D: Deserializer<'de>>(d: D) -> std::result::Result<Option<u32>, D::Error> {
