@@ -8,14 +8,21 @@ use std::path::PathBuf;
 pub enum Error {
     /// A datapath config that cannot be built (names the field and what is allowed).
     #[error("config {origin}: {msg}")]
-    Config { origin: String, msg: String },
+    Config {
+        /// The config's name or path.
+        origin: String,
+        /// What is wrong and what is allowed.
+        msg: String,
+    },
     /// An input value out of range (names the input, its value and the allowed range).
     #[error("{0}")]
     Input(String),
     /// A file that cannot be read or written.
     #[error("{}: {source}", path.display())]
     Io {
+        /// The file.
         path: PathBuf,
+        /// The OS error.
         source: std::io::Error,
     },
     /// Anything else the user asked for that cannot be done, with the reason.

@@ -1,3 +1,4 @@
+#![warn(missing_docs)]
 //! glint: a bit-accurate model of the division-free cs_16 specular datapath, swept over word
 //! widths and rounding modes, checked against f64 references, and used to emit golden test
 //! vectors for hardware testbenches.

@@ -16,7 +16,12 @@ pub const N_COUNT: usize = (N_MAX - N_MIN + 1) as usize;
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub enum CoefForm {
     /// `c(n) = a·n + b` with constant raw integers (`const_frac` fraction bits).
-    Linear { a: u128, b: u128 },
+    Linear {
+        /// Raw slope.
+        a: u128,
+        /// Raw intercept.
+        b: u128,
+    },
     /// A ROM of [`N_COUNT`] raw values indexed by `n − 16`.
     Table,
 }
@@ -24,7 +29,9 @@ pub enum CoefForm {
 /// The quantized coefficient of a config: its form and its value for every n.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct Coefficient {
+    /// Where the values come from.
     pub source: CoefSource,
+    /// How hardware forms it.
     pub form: CoefForm,
     /// Raw c(n) for n = 16..=1024, `frac` fraction bits.
     pub table: Vec<u128>,

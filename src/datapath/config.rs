@@ -106,6 +106,7 @@ fn opt_int_bits<'de, D: Deserializer<'de>>(d: D) -> std::result::Result<Option<u
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct InputSpec {
+    /// Fraction bits of x.
     #[serde(deserialize_with = "frac")]
     pub frac: u32,
 }
@@ -114,8 +115,10 @@ pub struct InputSpec {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct StageSpec {
+    /// Output fraction bits.
     #[serde(deserialize_with = "frac")]
     pub frac: u32,
+    /// Rounding (default `trunc`).
     #[serde(default)]
     pub round: Round,
 }
@@ -124,10 +127,13 @@ pub struct StageSpec {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct NlSpec {
+    /// Fraction bits of the N·L input.
     #[serde(deserialize_with = "frac")]
     pub input_frac: u32,
+    /// Fraction bits of the product.
     #[serde(deserialize_with = "frac")]
     pub frac: u32,
+    /// Rounding of the product (default `trunc`).
     #[serde(default)]
     pub round: Round,
 }
@@ -138,26 +144,33 @@ pub struct NlSpec {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct CoefMulSpec {
+    /// Integer bits of the output.
     #[serde(deserialize_with = "int_bits")]
     pub int: u32,
+    /// Fraction bits of the output.
     #[serde(deserialize_with = "frac")]
     pub frac: u32,
+    /// Rounding of the product (default `trunc`).
     #[serde(default)]
     pub round: Round,
+    /// Overflow of the product (default `saturate`).
     #[serde(default)]
     pub overflow: Overflow,
+    /// Fraction bits of the coefficient constants (default `frac`).
     #[serde(
         default,
         deserialize_with = "opt_frac",
         skip_serializing_if = "Option::is_none"
     )]
     pub const_frac: Option<u32>,
+    /// Integer bits of the coefficient constants (default `int`).
     #[serde(
         default,
         deserialize_with = "opt_int_bits",
         skip_serializing_if = "Option::is_none"
     )]
     pub const_int: Option<u32>,
+    /// Rounding of the constants (default `half-even`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub const_round: Option<Round>,
 }
@@ -179,15 +192,23 @@ pub struct CoefMulSpec {
 #[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Config {
+    /// A name for reports and vector files.
     pub name: String,
+    /// The lobe model.
     pub model: Model,
+    /// The coefficient source (default `paper`).
     #[serde(default)]
     pub coef: CoefSource,
+    /// The input x.
     pub input: InputSpec,
+    /// The n·d/16 multiply.
     pub mul: StageSpec,
+    /// The four squarings.
     pub square: [StageSpec; 4],
+    /// The N·L multiply (modified models; default: sq4's format).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub nl: Option<NlSpec>,
+    /// The coefficient multiply; absent means no coefficient stage.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub coef_mul: Option<CoefMulSpec>,
 }

@@ -11,16 +11,22 @@ use std::fmt::Write;
 /// A value as raw bits (hex) and real number.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Bits {
+    /// Raw bits, `0x` hex, as many digits as the format is wide.
     pub bits: String,
+    /// The real value.
     pub value: f64,
 }
 
 /// A tapped stage.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct StageOut {
+    /// The stage name (`sub`, `mul`, ...).
     pub name: &'static str,
+    /// Its output format (`UQ1.16`).
     pub format: String,
+    /// Raw bits, `0x` hex.
     pub bits: String,
+    /// The real value.
     pub value: f64,
 }
 
@@ -40,13 +46,21 @@ pub struct F64Refs {
 /// One evaluated sample.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Explain {
+    /// The config's name.
     pub config: String,
+    /// The input code.
     pub x: Bits,
+    /// The exponent.
     pub n: u32,
+    /// The N·L code, for the modified models.
     pub nl: Option<Bits>,
+    /// Every stage that exists, in order.
     pub stages: Vec<StageOut>,
+    /// The lobe (sq4).
     pub lobe: Bits,
+    /// The output (last stage).
     pub out: Bits,
+    /// The f64 references.
     pub f64: F64Refs,
 }
 

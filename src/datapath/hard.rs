@@ -41,10 +41,13 @@ impl HardClass {
 /// One hard input.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize)]
 pub struct HardCase {
+    /// The x code.
     pub x: u64,
+    /// The exponent.
     pub n: u16,
     /// N·L code when the pipeline has the N·L multiply.
     pub nl: Option<u64>,
+    /// Why it is hard.
     pub class: HardClass,
 }
 

@@ -22,8 +22,11 @@ use serde::Serialize;
 /// ```
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Requant {
+    /// Fraction bits of the exact input.
     pub from: u32,
+    /// Fraction bits of the output.
     pub to: u32,
+    /// The rounding mode.
     pub round: Round,
     /// Left shift (when `to > from`).
     pub l: u32,
@@ -78,14 +81,23 @@ impl Requant {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum StageKind {
+    /// d = 1 − x.
     Sub,
+    /// m = n·d/16.
     Mul,
+    /// b = max(0, 1 − m).
     Clamp,
+    /// b².
     Sq1,
+    /// b⁴.
     Sq2,
+    /// b⁸.
     Sq3,
+    /// b¹⁶, the lobe.
     Sq4,
+    /// lobe · N·L.
     Nl,
+    /// · c(n).
     Coef,
 }
 
@@ -113,6 +125,7 @@ impl StageKind {
 /// One stage's output format, as the built pipeline has it.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 pub struct StageInfo {
+    /// Which stage.
     pub kind: StageKind,
     /// The output format (unsigned).
     pub format: Format,
@@ -123,9 +136,11 @@ pub struct StageInfo {
 /// One stage's output for one sample.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct Tap {
+    /// Which stage.
     pub kind: StageKind,
     /// Raw bits.
     pub bits: u128,
+    /// The stage's output format.
     pub format: Format,
     /// `bits / 2^frac`.
     pub value: f64,
@@ -134,29 +149,41 @@ pub struct Tap {
 /// A one-sample evaluation: every stage's tap, the lobe (sq4) and the output (last stage).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Trace {
+    /// One tap per existing stage, in order.
     pub taps: Vec<Tap>,
+    /// The lobe (sq4) raw.
     pub lobe: u128,
+    /// The output (last stage) raw.
     pub out: u128,
 }
 
 /// The N·L multiply, resolved.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct NlStage {
+    /// Fraction bits of the N·L input (UQ1.input_frac).
     pub input_frac: u32,
+    /// Fraction bits of the product.
     pub frac: u32,
+    /// Its rounding.
     pub round: Round,
+    /// The resolved requantization of lobe·nl.
     pub rq: Requant,
 }
 
 /// The coefficient multiply, resolved.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct CoefStage {
+    /// The quantized coefficient c(n).
     pub coef: Coefficient,
     /// Fraction bits of the stage's input (sq4 or nl).
     pub pre_frac: u32,
+    /// The output format UQ(int).(frac).
     pub out: Format,
+    /// The product's rounding.
     pub round: Round,
+    /// The product's overflow handling.
     pub overflow: Overflow,
+    /// The resolved requantization of pre·c(n).
     pub rq: Requant,
 }
 
@@ -174,11 +201,17 @@ pub struct CoefStage {
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct Pipeline {
     config: Config,
+    /// Fraction bits of x (UQ1.f_in).
     pub f_in: u32,
+    /// The `mul` stage: n·d from `f_in + 4` to `f_mul` fraction bits.
     pub mul: Requant,
+    /// Fraction bits of m and of the clamp output.
     pub f_mul: u32,
+    /// The four squarings.
     pub sq: [Requant; 4],
+    /// The N·L multiply, for the modified models.
     pub nl: Option<NlStage>,
+    /// The coefficient multiply, when the config has `coef_mul`.
     pub coef: Option<CoefStage>,
 }
 

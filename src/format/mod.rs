@@ -169,8 +169,11 @@ impl Overflow {
 /// ```
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
 pub struct Format {
+    /// Integer bits (including the sign bit when signed).
     pub int: u32,
+    /// Fraction bits.
     pub frac: u32,
+    /// Two's complement when true.
     pub signed: bool,
 }
 

@@ -14,11 +14,17 @@ use std::str::FromStr;
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum Model {
+    /// cos^n of the angle between V and the mirror vector R.
     Phong,
+    /// Phong with the N·L factor (its normalization includes cos θ).
     PhongModified,
+    /// cos^n of the half angle (N·H), normalized over the outgoing hemisphere.
     BlinnPhong,
+    /// Blinn-Phong with the N·L factor.
     BlinnPhongModified,
+    /// cos^n α (N·H) normalized as a distribution of normals.
     BlinnPhongNdf,
+    /// cos^n α normalized as a heightfield (projected-area) distribution.
     BlinnPhongHeightfield,
 }
 
