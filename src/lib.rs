@@ -19,5 +19,6 @@ pub mod error;
 pub mod format;
 pub mod kernel;
 pub mod reference;
+pub mod scene;
 
 pub use error::{Error, Result};

@@ -5,6 +5,7 @@
 //! One file per subcommand: its `clap` arguments and a `run` that calls the library.
 
 mod eval;
+mod render;
 
 use clap::{Parser, Subcommand};
 
@@ -23,6 +24,8 @@ struct Cli {
 enum Cmd {
     /// Evaluate one sample: every stage's bits and value, and the f64 references.
     Eval(eval::EvalArgs),
+    /// Render a JSON scene three ways (f64 cos^n, f64 cs_16, the pipeline) with an error map.
+    Render(render::RenderArgs),
 }
 
 /// Run the command line; returns the exit status.
@@ -51,6 +54,7 @@ pub fn main() -> i32 {
     };
     let r = match cli.cmd {
         Cmd::Eval(a) => eval::run(a),
+        Cmd::Render(a) => render::run(a),
     };
     match r {
         Ok(code) => code,

@@ -1,0 +1,68 @@
+//! `glint render`: a JSON scene into reference.png, cs16.png, fixed.png, error.png and
+//! stats.json.
+
+use clap::Args;
+use glint::datapath::Config;
+use glint::scene::{outputs, render, Scene};
+use glint::Result;
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use std::io::IsTerminal;
+use std::path::PathBuf;
+use std::sync::Once;
+use std::time::Instant;
+
+#[derive(Args)]
+pub struct RenderArgs {
+    /// The scene (JSON).
+    scene: PathBuf,
+    /// The output folder (created if missing).
+    #[arg(long)]
+    out: PathBuf,
+    /// A preset or config file that replaces every material's config.
+    #[arg(long)]
+    config: Option<String>,
+    /// No progress bar.
+    #[arg(long)]
+    quiet: bool,
+}
+
+pub fn run(a: RenderArgs) -> Result<i32> {
+    // Everything that can be wrong with the input is found before anything is written.
+    let ov = a.config.as_deref().map(Config::load).transpose()?;
+    let scene = Scene::load(&a.scene, ov.as_ref())?;
+    let rows = scene.file.camera.height as u64;
+    let show = !a.quiet && std::io::stderr().is_terminal();
+    let bar = ProgressBar::with_draw_target(Some(rows), ProgressDrawTarget::hidden());
+    bar.set_style(
+        ProgressStyle::with_template("render {bar:40} {pos}/{len} rows {elapsed}")
+            .expect("template"),
+    );
+    let start = Instant::now();
+    let once = Once::new();
+    let r = render(&scene, &|n| {
+        // Shown only once a render has taken a second.
+        if show && start.elapsed().as_secs_f64() > 1.0 {
+            once.call_once(|| bar.set_draw_target(ProgressDrawTarget::stderr()));
+        }
+        bar.inc(n);
+    })?;
+    let secs = start.elapsed().as_secs_f64();
+    bar.finish_and_clear();
+    let o = outputs(
+        &r,
+        scene.file.exposure,
+        &a.scene.display().to_string(),
+        secs,
+    );
+    o.write(&a.out)?;
+    if !a.quiet {
+        eprintln!(
+            "glint: rendered {}x{} in {:.3} s into {}",
+            r.width,
+            r.height,
+            secs,
+            a.out.display()
+        );
+    }
+    Ok(0)
+}

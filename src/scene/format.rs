@@ -1,0 +1,398 @@
+//! The JSON scene format: camera, lights, materials, objects and the datapath config(s).
+//!
+//! Every range check runs inside deserialization, so a bad value is reported by serde_json
+//! with its line and column; unknown keys are refused (`deny_unknown_fields`).
+
+use crate::datapath::{CoefSource, Config, N_MAX, N_MIN};
+use crate::error::{Error, Result};
+use crate::reference::Model;
+use serde::de::{self, Deserializer, MapAccess, Visitor};
+use serde::Deserialize;
+use std::fmt;
+use std::path::Path;
+
+/// The largest image side.
+pub const MAX_RESOLUTION: u32 = 8192;
+
+/// A 3-vector.
+pub type Vec3 = [f64; 3];
+
+fn finite3<'de, D: Deserializer<'de>>(d: D) -> std::result::Result<Vec3, D::Error> {
+    let v = <[f64; 3]>::deserialize(d)?;
+    if v.iter().all(|c| c.is_finite()) {
+        Ok(v)
+    } else {
+        Err(de::Error::custom(
+            "vector components must be finite numbers",
+        ))
+    }
+}
+
+fn nonzero3<'de, D: Deserializer<'de>>(d: D) -> std::result::Result<Vec3, D::Error> {
+    let v = finite3(d)?;
+    if v.iter().all(|c| *c == 0.0) {
+        Err(de::Error::custom("a direction must not be the zero vector"))
+    } else {
+        Ok(v)
+    }
+}
+
+fn opt_nonzero3<'de, D: Deserializer<'de>>(d: D) -> std::result::Result<Option<Vec3>, D::Error> {
+    nonzero3(d).map(Some)
+}
+
+fn colour<'de, D: Deserializer<'de>>(d: D) -> std::result::Result<Vec3, D::Error> {
+    let v = <[f64; 3]>::deserialize(d)?;
+    if v.iter().all(|c| c.is_finite() && *c >= 0.0) {
+        Ok(v)
+    } else {
+        Err(de::Error::custom(format!(
+            "colour {v:?} is out of range (allowed: three finite numbers >= 0)"
+        )))
+    }
+}
+
+fn opt_colour<'de, D: Deserializer<'de>>(d: D) -> std::result::Result<Option<Vec3>, D::Error> {
+    colour(d).map(Some)
+}
+
+fn exponent<'de, D: Deserializer<'de>>(d: D) -> std::result::Result<u16, D::Error> {
+    let v = i64::deserialize(d)?;
+    if (N_MIN as i64..=N_MAX as i64).contains(&v) {
+        Ok(v as u16)
+    } else {
+        Err(de::Error::custom(format!(
+            "n = {v} is out of range (allowed {N_MIN}..={N_MAX})"
+        )))
+    }
+}
+
+fn fov<'de, D: Deserializer<'de>>(d: D) -> std::result::Result<f64, D::Error> {
+    let v = f64::deserialize(d)?;
+    if v > 0.0 && v < 180.0 {
+        Ok(v)
+    } else {
+        Err(de::Error::custom(format!(
+            "fov = {v} is out of range (allowed: degrees strictly between 0 and 180)"
+        )))
+    }
+}
+
+fn resolution<'de, D: Deserializer<'de>>(d: D) -> std::result::Result<u32, D::Error> {
+    let v = i64::deserialize(d)?;
+    if (1..=MAX_RESOLUTION as i64).contains(&v) {
+        Ok(v as u32)
+    } else {
+        Err(de::Error::custom(format!(
+            "resolution {v} is out of range (allowed 1..={MAX_RESOLUTION})"
+        )))
+    }
+}
+
+fn positive<'de, D: Deserializer<'de>>(d: D) -> std::result::Result<f64, D::Error> {
+    let v = f64::deserialize(d)?;
+    if v.is_finite() && v > 0.0 {
+        Ok(v)
+    } else {
+        Err(de::Error::custom(format!(
+            "{v} is out of range (allowed: a finite number > 0)"
+        )))
+    }
+}
+
+fn opt_positive<'de, D: Deserializer<'de>>(d: D) -> std::result::Result<Option<f64>, D::Error> {
+    positive(d).map(Some)
+}
+
+/// The pinhole camera. `fov` is the vertical field of view in degrees.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Camera {
+    /// The eye.
+    #[serde(deserialize_with = "finite3")]
+    pub position: Vec3,
+    /// The point looked at.
+    #[serde(deserialize_with = "finite3")]
+    pub target: Vec3,
+    /// The up direction (default +y).
+    #[serde(default, deserialize_with = "opt_nonzero3")]
+    pub up: Option<Vec3>,
+    /// Vertical field of view, degrees, in (0, 180).
+    #[serde(deserialize_with = "fov")]
+    pub fov: f64,
+    /// Image width in pixels, 1..=8192.
+    #[serde(deserialize_with = "resolution")]
+    pub width: u32,
+    /// Image height in pixels, 1..=8192.
+    #[serde(deserialize_with = "resolution")]
+    pub height: u32,
+}
+
+/// A light. Point lights fall off as 1/d².
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(tag = "type", rename_all = "kebab-case", deny_unknown_fields)]
+pub enum Light {
+    /// Light arriving along `direction` (pointing from the light into the scene).
+    Directional {
+        /// The direction the light travels.
+        #[serde(deserialize_with = "nonzero3")]
+        direction: Vec3,
+        /// RGB intensity (irradiance at normal incidence), each >= 0.
+        #[serde(deserialize_with = "colour")]
+        intensity: Vec3,
+    },
+    /// An isotropic point light.
+    Point {
+        /// Where it is.
+        #[serde(deserialize_with = "finite3")]
+        position: Vec3,
+        /// RGB intensity at distance 1, each >= 0.
+        #[serde(deserialize_with = "colour")]
+        intensity: Vec3,
+    },
+}
+
+/// Where a material's datapath config comes from: a preset or file (a string; files are
+/// relative to the scene file) or an inline config object.
+#[derive(Debug, Clone, PartialEq)]
+pub enum ConfigSpec {
+    /// A preset name (`q8` …) or the path of a JSON config, relative to the scene file.
+    Named(String),
+    /// A config written inline.
+    Inline(Box<Config>),
+}
+
+impl<'de> Deserialize<'de> for ConfigSpec {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> std::result::Result<Self, D::Error> {
+        struct V;
+        impl<'de> Visitor<'de> for V {
+            type Value = ConfigSpec;
+            fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+                f.write_str("a preset name, a config file path, or an inline config object")
+            }
+            fn visit_str<E: de::Error>(self, v: &str) -> std::result::Result<ConfigSpec, E> {
+                Ok(ConfigSpec::Named(v.to_string()))
+            }
+            fn visit_map<A: MapAccess<'de>>(
+                self,
+                m: A,
+            ) -> std::result::Result<ConfigSpec, A::Error> {
+                Config::deserialize(de::value::MapAccessDeserializer::new(m))
+                    .map(|c| ConfigSpec::Inline(Box::new(c)))
+            }
+        }
+        d.deserialize_any(V)
+    }
+}
+
+/// A material: the specular lobe and its colour, an optional diffuse colour (shaded in f64,
+/// identically in the three images, for context), and optionally its own datapath config.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Material {
+    /// The name objects refer to.
+    pub name: String,
+    /// One of the paper's six lobe models.
+    pub model: Model,
+    /// The exponent, 16..=1024.
+    #[serde(deserialize_with = "exponent")]
+    pub n: u16,
+    /// Specular colour, RGB, each >= 0.
+    #[serde(deserialize_with = "colour")]
+    pub ks: Vec3,
+    /// Coefficient source (default: the config's).
+    #[serde(default)]
+    pub coef: Option<CoefSource>,
+    /// Diffuse colour (Lambert, f64, not through the datapath).
+    #[serde(default, deserialize_with = "opt_colour")]
+    pub kd: Option<Vec3>,
+    /// This material's datapath config (default: the scene's).
+    #[serde(default)]
+    pub config: Option<ConfigSpec>,
+}
+
+/// A surface.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(tag = "type", rename_all = "kebab-case", deny_unknown_fields)]
+pub enum Object {
+    /// A sphere.
+    Sphere {
+        /// Its centre.
+        #[serde(deserialize_with = "finite3")]
+        center: Vec3,
+        /// Its radius, > 0.
+        #[serde(deserialize_with = "positive")]
+        radius: f64,
+        /// A material name.
+        material: String,
+    },
+    /// An infinite plane through `point` with normal `normal` (one-sided: lit from the side the
+    /// normal points to).
+    Plane {
+        /// A point on it.
+        #[serde(deserialize_with = "finite3")]
+        point: Vec3,
+        /// Its normal.
+        #[serde(deserialize_with = "nonzero3")]
+        normal: Vec3,
+        /// A material name.
+        material: String,
+    },
+}
+
+impl Object {
+    /// The material name.
+    pub fn material(&self) -> &str {
+        match self {
+            Object::Sphere { material, .. } | Object::Plane { material, .. } => material,
+        }
+    }
+}
+
+/// A scene as written in JSON.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SceneFile {
+    /// The camera.
+    pub camera: Camera,
+    /// Radiance is multiplied by this before clamping to [0, 1] (default: 1 / the largest
+    /// value of the cs16 image).
+    #[serde(default, deserialize_with = "opt_positive")]
+    pub exposure: Option<f64>,
+    /// The scene-level datapath config (default `q16`).
+    #[serde(default)]
+    pub config: Option<ConfigSpec>,
+    /// Whether objects cast shadows (default true).
+    #[serde(default = "yes")]
+    pub shadows: bool,
+    /// The lights.
+    pub lights: Vec<Light>,
+    /// The materials.
+    pub materials: Vec<Material>,
+    /// The objects.
+    pub objects: Vec<Object>,
+}
+
+fn yes() -> bool {
+    true
+}
+
+/// A parsed and checked scene with every material's config resolved.
+#[derive(Debug, Clone)]
+pub struct Scene {
+    /// The scene as written.
+    pub file: SceneFile,
+    /// Per material (same order), the datapath config it uses, with the material's model and
+    /// coefficient source put in.
+    pub configs: Vec<Config>,
+    /// Per object, the index of its material.
+    pub object_material: Vec<usize>,
+    /// Where the scene came from (for messages).
+    pub origin: String,
+}
+
+fn resolve(spec: &ConfigSpec, base: &Path, origin: &str) -> Result<Config> {
+    match spec {
+        ConfigSpec::Inline(c) => Ok((**c).clone()),
+        ConfigSpec::Named(s) => {
+            if let Some(c) = Config::preset(s) {
+                return Ok(c);
+            }
+            let p = base.join(s);
+            let text = std::fs::read_to_string(&p).map_err(|e| {
+                Error::Invalid(format!(
+                    "scene {origin}: config '{s}' is not a preset ({}) and {} is not readable: {e}",
+                    crate::datapath::PRESETS.join(", "),
+                    p.display()
+                ))
+            })?;
+            Config::from_json(&text, &p.display().to_string())
+        }
+    }
+}
+
+/// Put a material's model and coefficient source into a config; drop an N·L stage the model
+/// does not have (the pipeline adds a default one for the modified models).
+pub fn config_for(base: &Config, m: &Material) -> Config {
+    let mut c = base.clone();
+    c.name = format!("{}:{}", base.name, m.name);
+    c.model = m.model;
+    if let Some(s) = m.coef {
+        c.coef = s;
+    }
+    if !m.model.uses_nl() {
+        c.nl = None;
+    }
+    c
+}
+
+impl Scene {
+    /// Parse scene JSON. `origin` names it in errors; config file paths are relative to `base`.
+    /// `override_config` (the `--config` option) replaces every material's config.
+    pub fn from_json(
+        text: &str,
+        origin: &str,
+        base: &Path,
+        override_config: Option<&Config>,
+    ) -> Result<Scene> {
+        let file: SceneFile = serde_json::from_str(text)
+            .map_err(|e| Error::Invalid(format!("scene {origin}: {e}")))?;
+        let bad = |msg: String| Error::Invalid(format!("scene {origin}: {msg}"));
+        let c = &file.camera;
+        if c.position == c.target {
+            return Err(bad("camera position and target are the same point".into()));
+        }
+        let names: Vec<&str> = file.materials.iter().map(|m| m.name.as_str()).collect();
+        for (i, n) in names.iter().enumerate() {
+            if names[..i].contains(n) {
+                return Err(bad(format!("material name '{n}' is defined twice")));
+            }
+        }
+        let object_material = file
+            .objects
+            .iter()
+            .enumerate()
+            .map(|(i, o)| {
+                names
+                    .iter()
+                    .position(|n| *n == o.material())
+                    .ok_or_else(|| {
+                        bad(format!(
+                            "object {i} refers to unknown material '{}' (defined: {})",
+                            o.material(),
+                            names.join(", ")
+                        ))
+                    })
+            })
+            .collect::<Result<Vec<_>>>()?;
+        let scene_cfg = match (&file.config, override_config) {
+            (_, Some(c)) => c.clone(),
+            (Some(s), None) => resolve(s, base, origin)?,
+            (None, None) => Config::preset("q16").expect("preset"),
+        };
+        let configs = file
+            .materials
+            .iter()
+            .map(|m| {
+                let b = match (&m.config, override_config) {
+                    (Some(s), None) => resolve(s, base, origin)?,
+                    _ => scene_cfg.clone(),
+                };
+                Ok(config_for(&b, m))
+            })
+            .collect::<Result<Vec<_>>>()?;
+        Ok(Scene {
+            file,
+            configs,
+            object_material,
+            origin: origin.to_string(),
+        })
+    }
+
+    /// Read and parse a scene file (config paths relative to its folder).
+    pub fn load(path: &Path, override_config: Option<&Config>) -> Result<Scene> {
+        let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+        let base = path.parent().unwrap_or(Path::new("."));
+        Scene::from_json(&text, &path.display().to_string(), base, override_config)
+    }
+}
