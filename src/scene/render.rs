@@ -385,9 +385,9 @@ pub fn render(scene: &Scene, progress: &(dyn Fn(u64) + Sync)) -> Result<Render> 
                         let nlf = if m.model.uses_nl() { nl.min(1.0) } else { 1.0 };
                         let sc = m.coef * nlf;
                         let (cr, cc) = (cos_n(lc, m.n as f64) * sc, cs16(lc, m.n as f64) * sc);
-                        for c in 0..3 {
-                            t.reference[pix][c] += wv[c] * cr;
-                            t.cs16[pix][c] += wv[c] * cc;
+                        for (c, wc) in wv.iter().enumerate() {
+                            t.reference[pix][c] += wc * cr;
+                            t.cs16[pix][c] += wc * cc;
                         }
                         // The datapath: sub, mul and the clamp check first.
                         let xc = code(lc, m.f_in) as u64;

@@ -1,0 +1,317 @@
+//! Scenes: stage counts (only what a scene calls for), malformed scenes, the example scenes,
+//! q24 against q8, and pixel values against an independent f64 computation.
+
+use glint::datapath::{Config, Pipeline};
+use glint::scene::{render, MaterialCounts, Render, Scene};
+use std::path::Path;
+use std::process::Command;
+
+fn scene(json: &str, cfg: Option<&str>) -> Scene {
+    let ov = cfg.map(|c| Config::preset(c).unwrap());
+    Scene::from_json(json, "test", Path::new("."), ov.as_ref()).unwrap()
+}
+
+fn run(json: &str) -> Render {
+    render(&scene(json, None), &|_| {}).unwrap()
+}
+
+fn mat<'a>(r: &'a Render, name: &str) -> &'a MaterialCounts {
+    r.materials.iter().find(|m| m.name == name).unwrap()
+}
+
+const CAMERA: &str = r#""camera": {"position": [0, 0, 8], "target": [0, 0, 0], "fov": 40,
+    "width": 96, "height": 64}, "shadows": false,
+  "lights": [{"type": "directional", "direction": [-0.3, -0.4, -1], "intensity": [1, 1, 1]},
+             {"type": "point", "position": [2, 3, 6], "intensity": [20, 20, 20]}]"#;
+
+/// A scene with the given extra materials and objects after a Phong sphere on the left.
+fn with(materials: &str, objects: &str) -> String {
+    format!(
+        r#"{{{CAMERA},
+  "materials": [{{"name": "p", "model": "phong", "n": 64, "ks": [1, 1, 1]}}{materials}],
+  "objects": [{{"type": "sphere", "center": [-1.5, 0, 0], "radius": 1, "material": "p"}}{objects}]}}"#
+    )
+}
+
+#[test]
+fn phong_only_evaluates_no_h_and_no_nl_and_blinn_adds_exactly_its_h() {
+    let a = run(&with("", ""));
+    let ta = a.total();
+    let p = mat(&a, "p");
+    assert!(p.samples > 100, "{p:?}");
+    assert_eq!((ta.h, ta.nl_input, ta.nl), (0, 0, 0), "{ta:?}");
+    assert_eq!(ta.r, p.samples);
+    assert!(!p.pipeline.iter().any(|s| s == "nl"), "{:?}", p.pipeline);
+    // Every sample goes through sub/mul/clamp; the squarings only for the unclamped ones.
+    assert_eq!(ta.sub, p.samples);
+    assert!(ta.clamped > 0 && ta.sq1 + ta.clamped == ta.sub, "{ta:?}");
+
+    let b = run(&with(
+        r#", {"name": "b", "model": "blinn-phong", "n": 64, "ks": [1, 1, 1]}"#,
+        r#", {"type": "sphere", "center": [1.5, 0, 0], "radius": 1, "material": "b"}"#,
+    ));
+    let tb = b.total();
+    let bl = mat(&b, "b");
+    assert!(bl.samples > 100, "{bl:?}");
+    // The Phong material is untouched; the Blinn one adds exactly its samples' H and no R.
+    assert_eq!(mat(&b, "p"), p);
+    assert_eq!(tb.h - ta.h, bl.samples);
+    assert_eq!(tb.r, ta.r);
+    assert_eq!((tb.nl_input, tb.nl), (0, 0));
+
+    let c = run(&with(
+        r#", {"name": "m", "model": "phong-modified", "n": 64, "ks": [1, 1, 1]}"#,
+        r#", {"type": "sphere", "center": [1.5, 0, 0], "radius": 1, "material": "m"}"#,
+    ));
+    let tc = c.total();
+    let m = mat(&c, "m");
+    assert!(m.pipeline.iter().any(|s| s == "nl"), "{:?}", m.pipeline);
+    assert_eq!(tc.h, 0);
+    assert_eq!(tc.r - ta.r, m.samples);
+    // N·L is quantized and multiplied once for every sample that reaches the squarings.
+    assert!(m.stages.sq4 > 0);
+    assert_eq!(tc.nl_input, m.stages.sq4);
+    assert_eq!(tc.nl, m.stages.sq4);
+}
+
+#[test]
+fn zero_ks_evaluates_nothing_and_zero_channels_are_skipped() {
+    let r = run(&with(
+        r#", {"name": "dull", "model": "blinn-phong", "n": 64, "ks": [0, 0, 0], "kd": [1, 1, 1]},
+            {"name": "rb", "model": "phong", "n": 64, "ks": [1, 0, 0.5]}"#,
+        r#", {"type": "sphere", "center": [1.5, 1, 0], "radius": 0.8, "material": "dull"},
+            {"type": "sphere", "center": [1.5, -1.2, 0], "radius": 0.8, "material": "rb"}"#,
+    ));
+    let d = mat(&r, "dull");
+    assert!(d.pixels > 0);
+    assert_eq!(d.samples, 0);
+    assert_eq!(d.stages, Default::default());
+    let rb = mat(&r, "rb");
+    assert!(rb.stages.sq4 > 0);
+    assert_eq!(rb.stages.ks, 2 * rb.stages.sq4);
+    let p = mat(&r, "p");
+    assert_eq!(r.total().ks, 3 * p.stages.sq4 + 2 * rb.stages.sq4);
+}
+
+fn glint(args: &[&str]) -> (i32, String) {
+    let o = Command::new(env!("CARGO_BIN_EXE_glint"))
+        .args(args)
+        .output()
+        .unwrap();
+    (
+        o.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&o.stderr).into_owned(),
+    )
+}
+
+#[test]
+fn malformed_scenes_give_one_line_with_position_and_write_nothing() {
+    let good = with("", "");
+    let cases = [
+        (
+            good.replace("\"radius\": 1,", "\"radius\": 1, \"colour\": 3,"),
+            "unknown field",
+        ),
+        (good.replace("\"n\": 64", "\"n\": 2000"), "n = 2000"),
+        (good.replace("\"fov\": 40", "\"fov\": 180"), "fov"),
+        (
+            good.replace("\"width\": 96", "\"width\": 0"),
+            "resolution 0",
+        ),
+        (
+            good.replace("\"ks\": [1, 1, 1]", "\"ks\": [1, -0.5, 1]"),
+            "colour",
+        ),
+    ];
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    std::fs::create_dir(&out).unwrap();
+    for (i, (text, want)) in cases.iter().enumerate() {
+        assert_ne!(text, &good, "case {i} did not change the scene");
+        let path = dir.path().join(format!("bad{i}.json"));
+        std::fs::write(&path, text).unwrap();
+        let (code, err) = glint(&[
+            "render",
+            path.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        assert_eq!(code, 2, "case {i}: {err}");
+        assert_eq!(err.trim_end().lines().count(), 1, "case {i}: {err}");
+        assert!(err.contains(want), "case {i}: {err}");
+        assert!(
+            err.contains(" line ") && err.contains(" column "),
+            "case {i}: {err}"
+        );
+        assert_eq!(std::fs::read_dir(&out).unwrap().count(), 0, "case {i}");
+    }
+    // An out dir that does not exist is not created either.
+    let path = dir.path().join("bad0.json");
+    let fresh = dir.path().join("fresh");
+    let (code, _) = glint(&[
+        "render",
+        path.to_str().unwrap(),
+        "--out",
+        fresh.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 2);
+    assert!(!fresh.exists());
+}
+
+fn decode(path: &Path) -> (u32, u32) {
+    let dec = png::Decoder::new(std::io::BufReader::new(std::fs::File::open(path).unwrap()));
+    let mut r = dec.read_info().unwrap();
+    let mut buf = vec![0; r.output_buffer_size().unwrap()];
+    let info = r.next_frame(&mut buf).unwrap();
+    (info.width, info.height)
+}
+
+#[test]
+fn every_example_scene_renders_four_pngs_and_stats() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut seen = 0;
+    for e in std::fs::read_dir(concat!(env!("CARGO_MANIFEST_DIR"), "/examples/scenes")).unwrap() {
+        let p = e.unwrap().path();
+        if p.extension().is_none_or(|x| x != "json") {
+            continue;
+        }
+        seen += 1;
+        let out = dir.path().join(p.file_stem().unwrap());
+        let (code, err) = glint(&[
+            "render",
+            p.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--quiet",
+        ]);
+        assert_eq!(code, 0, "{}: {err}", p.display());
+        let s: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(out.join("stats.json")).unwrap())
+                .unwrap();
+        let (w, h) = (
+            s["width"].as_u64().unwrap() as u32,
+            s["height"].as_u64().unwrap() as u32,
+        );
+        for name in ["reference.png", "cs16.png", "fixed.png"] {
+            assert_eq!(decode(&out.join(name)), (w, h), "{}", p.display());
+        }
+        let (ew, eh) = decode(&out.join("error.png"));
+        assert!(ew == w && eh > h, "error.png has its colour bar below");
+        assert!(!s["materials"].as_array().unwrap().is_empty());
+        assert!(s["fixed_vs_cs16"]["R"]["max"].is_number());
+        assert!(std::fs::read_dir(&out).unwrap().all(|f| !f
+            .unwrap()
+            .path()
+            .to_string_lossy()
+            .ends_with(".tmp")));
+    }
+    assert!(seen >= 3, "only {seen} example scenes");
+}
+
+fn err_vs_cs16(r: &Render) -> (f64, f64) {
+    let (mut max, mut sum) = (0.0f64, 0.0);
+    for (a, b) in r.fixed.iter().zip(&r.cs16) {
+        for c in 0..3 {
+            let e = (a[c] - b[c]).abs();
+            max = max.max(e);
+            sum += e;
+        }
+    }
+    (max, sum / r.fixed.len() as f64)
+}
+
+#[test]
+fn q24_is_closer_to_cs16_than_q8() {
+    let json = with(
+        r#", {"name": "b", "model": "blinn-phong-modified", "n": 400, "ks": [1, 0.5, 0.25]}"#,
+        r#", {"type": "sphere", "center": [1.5, 0, 0], "radius": 1, "material": "b"}"#,
+    );
+    let e8 = err_vs_cs16(&render(&scene(&json, Some("q8")), &|_| {}).unwrap());
+    let e24 = err_vs_cs16(&render(&scene(&json, Some("q24")), &|_| {}).unwrap());
+    assert!(e8.0 > 0.0);
+    assert!(e24.0 < e8.0 / 100.0, "max: q24 {} q8 {}", e24.0, e8.0);
+    assert!(e24.1 < e8.1 / 100.0, "mean: q24 {} q8 {}", e24.1, e8.1);
+}
+
+/// A plane z = 0 facing a camera on the +z axis, lit head-on: for the ray through pixel
+/// (i, j), V is minus the ray direction, N = L = +z, so R·V = V_z and N·H = cos(θ/2) with θ
+/// the angle between V and L. Computed here from the camera definition (vertical fov, rays
+/// through pixel centres, row 0 at the top).
+#[test]
+fn pixel_values_match_an_independent_f64_computation() {
+    let (w, h, fov, n) = (9usize, 7usize, 30.0f64, 256.0f64);
+    let (ks, e) = ([1.0, 0.5, 0.25], [2.0, 2.0, 4.0]);
+    let json = format!(
+        r#"{{"camera": {{"position": [0, 0, 3], "target": [0, 0, 0], "fov": {fov},
+            "width": {w}, "height": {h}}},
+          "config": "q24",
+          "lights": [{{"type": "directional", "direction": [0, 0, -1], "intensity": {e:?}}}],
+          "materials": [{{"name": "p", "model": "phong", "n": {n}, "ks": {ks:?}}},
+                        {{"name": "b", "model": "blinn-phong", "n": {n}, "ks": {ks:?}}}],
+          "objects": [{{"type": "plane", "point": [0, 0, 0], "normal": [0, 0, 1], "material": "MAT"}}]}}"#
+    );
+    let pi = std::f64::consts::PI;
+    for (m, blinn) in [("p", false), ("b", true)] {
+        let r = run(&json.replace("MAT", m));
+        // The paper's coefficients: 1.063n/(2π) for Phong, (1.068n + 0.96)/(8π) for Blinn-Phong.
+        let coef = if blinn {
+            (1.068 * n + 0.96) / (8.0 * pi)
+        } else {
+            1.063 * n / (2.0 * pi)
+        };
+        let t = (fov.to_radians() / 2.0).tan();
+        for j in 0..h {
+            for i in 0..w {
+                let u = ((i as f64 + 0.5) / w as f64 * 2.0 - 1.0) * t * (w as f64 / h as f64);
+                let v = (1.0 - (j as f64 + 0.5) / h as f64 * 2.0) * t;
+                let vz = 1.0 / (1.0 + u * u + v * v).sqrt();
+                let x = if blinn { ((1.0 + vz) / 2.0).sqrt() } else { vz };
+                let base = (1.0 - n / 16.0 * (1.0 - x)).max(0.0);
+                let k = j * w + i;
+                for c in 0..3 {
+                    let s = ks[c] * e[c] * coef;
+                    let want_ref = s * x.powf(n);
+                    let want_cs = s * base.powi(16);
+                    let got = (r.reference[k][c], r.cs16[k][c], r.fixed[k][c]);
+                    assert!(
+                        (got.0 - want_ref).abs() <= 1e-9 * s,
+                        "{m} ({i},{j}) {c}: {got:?}"
+                    );
+                    assert!(
+                        (got.1 - want_cs).abs() <= 1e-9 * s,
+                        "{m} ({i},{j}) {c}: {got:?}"
+                    );
+                    // q24 (trunc) loses at most a few units in the 2^-20 place of the lobe.
+                    assert!(
+                        (got.2 - want_cs).abs() <= 1e-5 * s,
+                        "{m} ({i},{j}) {c}: {got:?}"
+                    );
+                }
+            }
+        }
+        // The centre pixel looks straight down the axis: x = 1, the lobe is exactly 1.0 and
+        // the output is the datapath's coefficient product, weighted per channel as documented
+        // (w quantized to 24 fraction bits, product rounded half-even back to 24 bits).
+        let mut cfg = Config::preset("q24").unwrap();
+        cfg.model = if blinn {
+            glint::reference::Model::BlinnPhong
+        } else {
+            glint::reference::Model::Phong
+        };
+        let p = Pipeline::new(&cfg).unwrap();
+        let out = p.eval(1 << 24, n as u32, None).unwrap().out;
+        let centre = (h / 2) * w + w / 2;
+        for c in 0..3 {
+            let wq = (ks[c] * e[c] * (1u64 << 24) as f64).round() as u128;
+            let prod = out * wq;
+            let half = 1u128 << 23;
+            let (q, rem) = (prod >> 24, prod & ((1 << 24) - 1));
+            let y = q + u128::from(rem > half || (rem == half && q & 1 == 1));
+            assert_eq!(
+                r.fixed[centre][c],
+                y as f64 / (1u64 << 24) as f64,
+                "{m} {c}"
+            );
+        }
+    }
+}
