@@ -315,3 +315,44 @@ fn pixel_values_match_an_independent_f64_computation() {
         }
     }
 }
+
+#[test]
+fn config_files_are_relative_to_the_scene_and_their_errors_name_them() {
+    let dir = tempfile::tempdir().unwrap();
+    let sub = dir.path().join("scenes");
+    std::fs::create_dir(&sub).unwrap();
+    let cfg = r#"{"name": "f10", "model": "phong", "input": {"frac": 10}, "mul": {"frac": 10},
+        "square": [{"frac": 10}, {"frac": 10}, {"frac": 10}, {"frac": 10}]}"#;
+    std::fs::write(sub.join("c.json"), cfg).unwrap();
+    let text = with("", "").replacen("\"camera\"", "\"config\": \"c.json\", \"camera\"", 1);
+    let scene = sub.join("s.json");
+    std::fs::write(&scene, &text).unwrap();
+    let out = dir.path().join("out");
+    // Run from another folder: the path must resolve against the scene's folder.
+    let o = Command::new(env!("CARGO_BIN_EXE_glint"))
+        .current_dir(dir.path())
+        .args(["render", "scenes/s.json", "--out", "out", "--quiet"])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let s: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("stats.json")).unwrap()).unwrap();
+    // No coef_mul in that config: the pipeline ends at sq4.
+    let stages = s["materials"][0]["pipeline"].as_array().unwrap();
+    assert_eq!(stages.last().unwrap(), "sq4");
+    std::fs::write(
+        sub.join("c.json"),
+        cfg.replace("\"frac\": 10}, \"mul\"", "\"frac\": 99}, \"mul\""),
+    )
+    .unwrap();
+    let out2 = dir.path().join("out2");
+    let (code, err) = glint(&[
+        "render",
+        scene.to_str().unwrap(),
+        "--out",
+        out2.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 2);
+    assert!(err.contains("c.json") && err.contains("line 1"), "{err}");
+    assert!(!out2.exists());
+}
