@@ -21,5 +21,6 @@ pub mod format;
 pub mod kernel;
 pub mod paper;
 pub mod reference;
+pub mod scene;
 
 pub use error::{Error, Result};

@@ -6,6 +6,7 @@
 
 mod eval;
 mod paper;
+mod render;
 
 use clap::{Parser, Subcommand};
 
@@ -26,6 +27,8 @@ enum Cmd {
     Eval(eval::EvalArgs),
     /// Reproduce the paper's coefficients, residuals and error figures (paper.json, paper.md).
     Paper(paper::PaperArgs),
+    /// Render a JSON scene three ways (f64 cos^n, f64 cs_16, the pipeline) with an error map.
+    Render(render::RenderArgs),
 }
 
 /// Run the command line; returns the exit status.
@@ -55,6 +58,7 @@ pub fn main() -> i32 {
     let r = match cli.cmd {
         Cmd::Eval(a) => eval::run(a),
         Cmd::Paper(a) => paper::run(a),
+        Cmd::Render(a) => render::run(a),
     };
     match r {
         Ok(code) => code,
