@@ -4,6 +4,7 @@
 //!
 //! One file per subcommand: its `clap` arguments and a `run` that calls the library.
 
+mod bench;
 mod eval;
 
 use clap::{Parser, Subcommand};
@@ -23,6 +24,8 @@ struct Cli {
 enum Cmd {
     /// Evaluate one sample: every stage's bits and value, and the f64 references.
     Eval(eval::EvalArgs),
+    /// Time the batch kernel per fraction width and rounding on this machine.
+    Bench(bench::BenchArgs),
 }
 
 /// Run the command line; returns the exit status.
@@ -51,6 +54,7 @@ pub fn main() -> i32 {
     };
     let r = match cli.cmd {
         Cmd::Eval(a) => eval::run(a),
+        Cmd::Bench(a) => bench::run(a),
     };
     match r {
         Ok(code) => code,

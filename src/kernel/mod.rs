@@ -3,8 +3,191 @@
 //!
 //! Invariant: inputs are assumed valid (x ≤ 1.0, n in 16..=1024, nl ≤ 1.0) — callers
 //! validate or generate them; results are bit-identical to [`Pipeline::eval`].
+//!
+//! # How it is fast
+//!
+//! - **Two paths, chosen once per kernel.** When every fraction width of the lobe chain is
+//!   ≤ 31 (the *narrow* path), every value up to 1.0 = 2^31 fits a `u32` and every product a
+//!   `u64`: the loop vectorizes with `vpmuludq` even on AVX2. Wider formats (32..=48) use a
+//!   scalar `u128` path, since 1.0² no longer fits a `u64` there.
+//! - **Run-time ISA dispatch.** The same generic loop is compiled three times (baseline
+//!   x86-64, AVX2, AVX-512) with `#[target_feature]`; [`Kernel::new`] picks the best the CPU
+//!   has ([`Isa::detect`]), so a plain `cargo build --release` gets the vector code.
+//! - **No per-sample config branch.** Rounding is the branch-free `(p + c + ((p >> s) & e)) >> s`
+//!   of [`crate::datapath::Requant`]; which stages exist (N·L, coefficient, its form) is a
+//!   const generic, fixed per call.
+//!
+//! [`hex`] formats vectors as hex lines fast.
+
+pub mod hex;
+mod narrow;
+mod wide;
 
 use crate::datapath::Pipeline;
+use narrow::{EvalConsts, Lane, LobeConsts, COEF_LINEAR, COEF_NONE, COEF_TABLE};
+
+/// A code path of the kernel: the instruction set the loops were compiled for.
+///
+/// ```
+/// use glint::kernel::Isa;
+/// assert!(Isa::Scalar.is_available());
+/// assert!(Isa::detect().is_available());
+/// assert_eq!(Isa::Avx512.name(), "avx512");
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Isa {
+    /// The baseline target (x86-64: SSE2), no run-time features.
+    Scalar,
+    /// AVX2.
+    Avx2,
+    /// AVX-512 F, BW, DQ and VL.
+    Avx512,
+}
+
+impl Isa {
+    /// Every ISA, slowest first.
+    pub const ALL: [Isa; 3] = [Isa::Scalar, Isa::Avx2, Isa::Avx512];
+
+    /// The name `Kernel::isa` reports.
+    pub fn name(self) -> &'static str {
+        match self {
+            Isa::Scalar => "scalar",
+            Isa::Avx2 => "avx2",
+            Isa::Avx512 => "avx512",
+        }
+    }
+
+    /// Whether this CPU can run the path.
+    pub fn is_available(self) -> bool {
+        match self {
+            Isa::Scalar => true,
+            #[cfg(target_arch = "x86_64")]
+            Isa::Avx2 => std::arch::is_x86_feature_detected!("avx2"),
+            #[cfg(target_arch = "x86_64")]
+            Isa::Avx512 => {
+                std::arch::is_x86_feature_detected!("avx512f")
+                    && std::arch::is_x86_feature_detected!("avx512bw")
+                    && std::arch::is_x86_feature_detected!("avx512dq")
+                    && std::arch::is_x86_feature_detected!("avx512vl")
+            }
+            #[cfg(not(target_arch = "x86_64"))]
+            _ => false,
+        }
+    }
+
+    /// The fastest path this CPU can run.
+    pub fn detect() -> Isa {
+        *Isa::ALL.iter().rev().find(|i| i.is_available()).unwrap()
+    }
+}
+
+/// A loop body, compiled into each ISA's wrapper (it must be `#[inline(always)]`).
+trait Job {
+    fn run(self);
+}
+
+#[cfg(target_arch = "x86_64")]
+mod x86 {
+    use super::Job;
+
+    #[target_feature(enable = "avx2")]
+    pub(super) fn avx2<J: Job>(j: J) {
+        j.run()
+    }
+
+    #[target_feature(enable = "avx2,avx512f,avx512bw,avx512dq,avx512vl")]
+    pub(super) fn avx512<J: Job>(j: J) {
+        j.run()
+    }
+}
+
+/// Run `j` compiled for `isa` (which must be available: [`Kernel`] only holds available ones).
+#[inline(always)]
+fn dispatch<J: Job>(isa: Isa, j: J) {
+    match isa {
+        #[cfg(target_arch = "x86_64")]
+        // SAFETY: a Kernel holds `Isa::Avx512` only if `is_available` found the features.
+        Isa::Avx512 => unsafe { x86::avx512(j) },
+        #[cfg(target_arch = "x86_64")]
+        // SAFETY: a Kernel holds `Isa::Avx2` only if `is_available` found AVX2.
+        Isa::Avx2 => unsafe { x86::avx2(j) },
+        _ => j.run(),
+    }
+}
+
+struct NarrowLobe<'a, X, L> {
+    k: &'a LobeConsts,
+    x: &'a [X],
+    n: &'a [u16],
+    lobe: &'a mut [L],
+}
+
+impl<X: Lane, L: Lane> Job for NarrowLobe<'_, X, L> {
+    #[inline(always)]
+    fn run(self) {
+        if self.k.left_shifts() {
+            narrow::lobe_loop::<X, L, true>(self.k, self.x, self.n, self.lobe)
+        } else {
+            narrow::lobe_loop::<X, L, false>(self.k, self.x, self.n, self.lobe)
+        }
+    }
+}
+
+struct NarrowEval<'a, X, O, const NL: bool, const COEF: u8> {
+    k: &'a LobeConsts,
+    e: &'a EvalConsts,
+    x: &'a [X],
+    n: &'a [u16],
+    nl: &'a [X],
+    lobe: &'a mut [O],
+    out: &'a mut [O],
+}
+
+impl<X: Lane, O: Lane, const NL: bool, const COEF: u8> Job for NarrowEval<'_, X, O, NL, COEF> {
+    #[inline(always)]
+    fn run(self) {
+        let (k, e) = (self.k, self.e);
+        if k.left_shifts() {
+            narrow::eval_loop::<X, O, NL, COEF, true>(
+                k, e, self.x, self.n, self.nl, self.lobe, self.out,
+            )
+        } else {
+            narrow::eval_loop::<X, O, NL, COEF, false>(
+                k, e, self.x, self.n, self.nl, self.lobe, self.out,
+            )
+        }
+    }
+}
+
+struct WideLobe<'a> {
+    p: &'a Pipeline,
+    x: &'a [u64],
+    n: &'a [u16],
+    lobe: &'a mut [u64],
+}
+
+impl Job for WideLobe<'_> {
+    #[inline(always)]
+    fn run(self) {
+        wide::lobe_loop(self.p, self.x, self.n, self.lobe)
+    }
+}
+
+struct WideEval<'a, const NL: bool, const COEF: bool> {
+    p: &'a Pipeline,
+    x: &'a [u64],
+    n: &'a [u16],
+    nl: &'a [u64],
+    lobe: &'a mut [u64],
+    out: &'a mut [u64],
+}
+
+impl<const NL: bool, const COEF: bool> Job for WideEval<'_, NL, COEF> {
+    #[inline(always)]
+    fn run(self) {
+        wide::eval_loop::<NL, COEF>(self.p, self.x, self.n, self.nl, self.lobe, self.out)
+    }
+}
 
 /// A pipeline prepared for batch evaluation.
 ///
@@ -22,12 +205,37 @@ use crate::datapath::Pipeline;
 #[derive(Debug, Clone)]
 pub struct Kernel {
     p: Pipeline,
+    isa: Isa,
+    lobe_k: Option<LobeConsts>,
+    eval_k: Option<EvalConsts>,
 }
 
 impl Kernel {
-    /// Prepare `p` for batch evaluation.
+    /// Prepare `p` for batch evaluation on the fastest path this CPU has.
     pub fn new(p: &Pipeline) -> Kernel {
-        Kernel { p: p.clone() }
+        Kernel::with_isa(p, Isa::detect()).expect("the detected ISA is available")
+    }
+
+    /// Prepare `p` for batch evaluation on `isa`; `None` if this CPU cannot run it. For tests
+    /// and benchmarks that compare the paths.
+    ///
+    /// ```
+    /// use glint::{datapath::{Config, Pipeline}, kernel::{Isa, Kernel}};
+    /// let p = Pipeline::new(&Config::preset("q8").unwrap()).unwrap();
+    /// assert_eq!(Kernel::with_isa(&p, Isa::Scalar).unwrap().isa(), "scalar");
+    /// ```
+    pub fn with_isa(p: &Pipeline, isa: Isa) -> Option<Kernel> {
+        if !isa.is_available() {
+            return None;
+        }
+        let lobe_k = LobeConsts::new(p);
+        let eval_k = lobe_k.and_then(|_| EvalConsts::new(p));
+        Some(Kernel {
+            p: p.clone(),
+            isa,
+            lobe_k,
+            eval_k,
+        })
     }
 
     /// The pipeline.
@@ -35,17 +243,80 @@ impl Kernel {
         &self.p
     }
 
-    /// The code path in use (e.g. "scalar", "avx2", "avx512").
+    /// The code path in use: "scalar", "avx2" or "avx512" (see [`Isa`]).
     pub fn isa(&self) -> &'static str {
-        "scalar"
+        self.isa.name()
+    }
+
+    /// The ISA in use.
+    pub fn isa_kind(&self) -> Isa {
+        self.isa
+    }
+
+    /// Whether [`Kernel::lobe`] runs on the narrow (u32-storage, vectorized) path: every
+    /// fraction width of the lobe chain ≤ 31. Also the condition for [`Kernel::lobe_u32`].
+    ///
+    /// ```
+    /// use glint::{datapath::{Config, Pipeline}, kernel::Kernel};
+    /// let k = |name| Kernel::new(&Pipeline::new(&Config::preset(name).unwrap()).unwrap());
+    /// assert!(k("q24").lobe_is_narrow());
+    /// ```
+    pub fn lobe_is_narrow(&self) -> bool {
+        self.lobe_k.is_some()
+    }
+
+    /// Whether [`Kernel::eval`] runs on the narrow path (the lobe chain, N·L and coefficient
+    /// products all fit u64, the coefficient fits u32).
+    pub fn eval_is_narrow(&self) -> bool {
+        self.eval_k.is_some()
+    }
+
+    /// Whether [`Kernel::eval_u32`] can be used: the eval is narrow and every output fits u32.
+    pub fn eval_fits_u32(&self) -> bool {
+        self.eval_k
+            .as_ref()
+            .is_some_and(|e| e.out_max <= u32::MAX as u64)
     }
 
     /// The lobe (sq4) of every sample. All slices have the same length.
     pub fn lobe(&self, x: &[u64], n: &[u16], lobe: &mut [u64]) {
         assert!(x.len() == n.len() && x.len() == lobe.len());
-        for i in 0..x.len() {
-            lobe[i] = self.p.eval_unchecked(x[i], n[i] as u32, 0).0 as u64;
+        match &self.lobe_k {
+            Some(k) => dispatch(self.isa, NarrowLobe { k, x, n, lobe }),
+            None => dispatch(
+                self.isa,
+                WideLobe {
+                    p: &self.p,
+                    x,
+                    n,
+                    lobe,
+                },
+            ),
         }
+    }
+
+    /// The lobe of every sample, stored in u32: the fastest entry point. Panics unless
+    /// [`Kernel::lobe_is_narrow`] (every lobe-chain fraction width ≤ 31) and the slices have
+    /// the same length.
+    ///
+    /// ```
+    /// use glint::{datapath::{Config, Pipeline}, kernel::Kernel};
+    /// let p = Pipeline::new(&Config::preset("q16").unwrap()).unwrap();
+    /// let k = Kernel::new(&p);
+    /// let x: Vec<u32> = (0..=1 << 16).collect();
+    /// let n = vec![100u16; x.len()];
+    /// let mut lobe = vec![0u32; x.len()];
+    /// k.lobe_u32(&x, &n, &mut lobe);
+    /// assert_eq!(lobe[1 << 16], 1 << 16);
+    /// assert_eq!(lobe[1000] as u128, p.eval(1000, 100, None).unwrap().lobe);
+    /// ```
+    pub fn lobe_u32(&self, x: &[u32], n: &[u16], lobe: &mut [u32]) {
+        assert!(x.len() == n.len() && x.len() == lobe.len());
+        let k = self
+            .lobe_k
+            .as_ref()
+            .expect("lobe_u32 needs every lobe-chain fraction width <= 31 (see lobe_is_narrow)");
+        dispatch(self.isa, NarrowLobe { k, x, n, lobe });
     }
 
     /// The lobe and the final output of every sample (`nl` is required when the pipeline has
@@ -60,12 +331,103 @@ impl Kernel {
     ) {
         assert!(x.len() == n.len() && x.len() == lobe.len() && x.len() == out.len());
         assert!(self.p.nl.is_none() || nl.is_some_and(|v| v.len() == x.len()));
-        for i in 0..x.len() {
-            let (l, o) = self
-                .p
-                .eval_unchecked(x[i], n[i] as u32, nl.map_or(0, |v| v[i]));
-            lobe[i] = l as u64;
-            out[i] = o as u64;
+        let nl = nl.unwrap_or(&[]);
+        match (&self.lobe_k, &self.eval_k) {
+            (Some(k), Some(e)) => self.narrow_eval(k, e, x, n, nl, lobe, out),
+            _ => {
+                let p = &self.p;
+                macro_rules! go {
+                    ($nl:literal, $c:literal) => {
+                        dispatch(
+                            self.isa,
+                            WideEval::<$nl, $c> {
+                                p,
+                                x,
+                                n,
+                                nl,
+                                lobe,
+                                out,
+                            },
+                        )
+                    };
+                }
+                match (p.nl.is_some(), p.coef.is_some()) {
+                    (false, false) => go!(false, false),
+                    (true, false) => go!(true, false),
+                    (false, true) => go!(false, true),
+                    (true, true) => go!(true, true),
+                }
+            }
+        }
+    }
+
+    /// [`Kernel::eval`] with u32 storage. Panics unless [`Kernel::eval_fits_u32`], the
+    /// slices have the same length, and `nl` is given when the pipeline has the N·L multiply.
+    ///
+    /// ```
+    /// use glint::{datapath::{Config, Pipeline}, kernel::Kernel};
+    /// let p = Pipeline::new(&Config::preset("q12").unwrap()).unwrap();
+    /// let k = Kernel::new(&p);
+    /// assert!(k.eval_fits_u32());
+    /// let (x, n) = ([4000u32, 4096], [300u16, 16]);
+    /// let (mut lobe, mut out) = ([0u32; 2], [0u32; 2]);
+    /// k.eval_u32(&x, &n, None, &mut lobe, &mut out);
+    /// let t = p.eval(4000, 300, None).unwrap();
+    /// assert_eq!((lobe[0] as u128, out[0] as u128), (t.lobe, t.out));
+    /// ```
+    pub fn eval_u32(
+        &self,
+        x: &[u32],
+        n: &[u16],
+        nl: Option<&[u32]>,
+        lobe: &mut [u32],
+        out: &mut [u32],
+    ) {
+        assert!(x.len() == n.len() && x.len() == lobe.len() && x.len() == out.len());
+        assert!(self.p.nl.is_none() || nl.is_some_and(|v| v.len() == x.len()));
+        assert!(
+            self.eval_fits_u32(),
+            "eval_u32 needs narrow widths and outputs that fit u32 (see eval_fits_u32)"
+        );
+        let (k, e) = (self.lobe_k.as_ref().unwrap(), self.eval_k.as_ref().unwrap());
+        self.narrow_eval(k, e, x, n, nl.unwrap_or(&[]), lobe, out);
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    fn narrow_eval<X: Lane, O: Lane>(
+        &self,
+        k: &LobeConsts,
+        e: &EvalConsts,
+        x: &[X],
+        n: &[u16],
+        nl: &[X],
+        lobe: &mut [O],
+        out: &mut [O],
+    ) {
+        macro_rules! go {
+            ($nl:literal, $c:expr) => {
+                dispatch(
+                    self.isa,
+                    NarrowEval::<X, O, $nl, { $c }> {
+                        k,
+                        e,
+                        x,
+                        n,
+                        nl,
+                        lobe,
+                        out,
+                    },
+                )
+            };
+        }
+        let form = e.coef.as_ref().map_or(COEF_NONE, |c| c.form);
+        match (e.nl.is_some(), form) {
+            (false, COEF_NONE) => go!(false, COEF_NONE),
+            (false, COEF_LINEAR) => go!(false, COEF_LINEAR),
+            (false, _) => go!(false, COEF_TABLE),
+            (true, COEF_NONE) => go!(true, COEF_NONE),
+            (true, COEF_LINEAR) => go!(true, COEF_LINEAR),
+            (true, _) => go!(true, COEF_TABLE),
         }
     }
 }

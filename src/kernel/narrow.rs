@@ -1,0 +1,259 @@
+//! The narrow path: every fraction width ≤ 31, so every value (≤ 1.0 = 2^31) is stored in a
+//! `u32` and every product (u32 × u32) fits a `u64`. This is the shape that vectorizes on
+//! AVX2 (`vpmuludq`) and AVX-512; the loops here are compiled once per ISA by
+//! [`super::dispatch`].
+
+use crate::datapath::{CoefForm, Pipeline, Requant, N_MAX};
+use crate::format::Overflow;
+
+/// A [`Requant`] on `u64`, its constants checked to fit: `(p' + c + (p' & t != 0)) >> s` with
+/// `p' = p << l` and `t` = 2^s for half-even, else 0 — the contract's `((p >> s) & 1)·e`
+/// written as a mask test, which vectorizes to and/compare (ALU ports) instead of a shift.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Rq {
+    l: u32,
+    s: u32,
+    c: u64,
+    t: u64,
+}
+
+impl Rq {
+    /// `r` on u64, if every product up to `pmax` stays below 2^64 after the shift and the
+    /// rounding constant.
+    fn new(r: &Requant, pmax: u128) -> Option<Rq> {
+        if r.l >= 64 || r.s >= 64 || pmax.leading_zeros() <= r.l {
+            return None;
+        }
+        let top = (pmax << r.l) + r.c + r.e;
+        (top <= u64::MAX as u128).then_some(Rq {
+            l: r.l,
+            s: r.s,
+            c: r.c as u64,
+            t: (r.e as u64) << r.s,
+        })
+    }
+
+    /// Apply; `LS` is whether any stage of the chain shifts left (else `l` is known to be 0).
+    #[inline(always)]
+    fn apply<const LS: bool>(self, p: u64) -> u64 {
+        let p = if LS { p << self.l } else { p };
+        (p + self.c + ((p & self.t != 0) as u64)) >> self.s
+    }
+}
+
+/// A lane type for loads and stores: values are valid codes, so narrowing is lossless.
+pub(crate) trait Lane: Copy {
+    fn lo32(self) -> u32;
+    fn from64(v: u64) -> Self;
+}
+
+impl Lane for u32 {
+    #[inline(always)]
+    fn lo32(self) -> u32 {
+        self
+    }
+    #[inline(always)]
+    fn from64(v: u64) -> u32 {
+        v as u32
+    }
+}
+
+impl Lane for u64 {
+    #[inline(always)]
+    fn lo32(self) -> u32 {
+        self as u32
+    }
+    #[inline(always)]
+    fn from64(v: u64) -> u64 {
+        v
+    }
+}
+
+/// How the coefficient is formed in the narrow eval loop.
+pub(crate) const COEF_NONE: u8 = 0;
+/// `c(n) = a·n + b`.
+pub(crate) const COEF_LINEAR: u8 = 1;
+/// `c(n) = table[n]`.
+pub(crate) const COEF_TABLE: u8 = 2;
+
+/// The lobe chain's constants (sub, mul, clamp, sq1..sq4).
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct LobeConsts {
+    one_in: u32,
+    mul: Rq,
+    one_mul: u64,
+    sq: [Rq; 4],
+}
+
+impl LobeConsts {
+    /// The narrow lobe constants of `p`, if its lobe chain fits.
+    pub(crate) fn new(p: &Pipeline) -> Option<LobeConsts> {
+        let mut fracs = vec![p.f_in, p.f_mul];
+        fracs.extend(p.sq.iter().map(|r| r.to));
+        if fracs.iter().any(|&f| f > 31) {
+            return None;
+        }
+        let mul = Rq::new(&p.mul, (1u128 << p.f_in) * N_MAX as u128)?;
+        let mut prev = p.f_mul;
+        let mut sq = [mul; 4];
+        for (k, r) in p.sq.iter().enumerate() {
+            sq[k] = Rq::new(r, 1u128 << (2 * prev))?;
+            prev = r.to;
+        }
+        Some(LobeConsts {
+            one_in: 1u32 << p.f_in,
+            mul,
+            one_mul: 1u64 << p.f_mul,
+            sq,
+        })
+    }
+
+    /// Whether any stage of the chain shifts left (widens).
+    pub(crate) fn left_shifts(&self) -> bool {
+        self.mul.l != 0 || self.sq.iter().any(|r| r.l != 0)
+    }
+
+    /// One sample's lobe (sq4); `x ≤ 1.0`, `n` in 16..=1024.
+    #[inline(always)]
+    pub(crate) fn lobe<const LS: bool>(&self, x: u32, n: u16) -> u32 {
+        let d = self.one_in.wrapping_sub(x) as u64;
+        let m = self.mul.apply::<LS>(d * n as u64);
+        let mut s = self.one_mul.saturating_sub(m) as u32;
+        for r in self.sq {
+            s = r.apply::<LS>(s as u64 * s as u64) as u32;
+        }
+        s
+    }
+}
+
+/// The constants of the stages after the lobe (nl, coef), when they fit.
+#[derive(Debug, Clone)]
+pub(crate) struct EvalConsts {
+    pub(crate) nl: Option<Rq>,
+    pub(crate) coef: Option<CoefConsts>,
+    /// The largest output value (to decide whether `u32` outputs are possible).
+    pub(crate) out_max: u64,
+}
+
+#[derive(Debug, Clone)]
+pub(crate) struct CoefConsts {
+    pub(crate) form: u8,
+    rq: Rq,
+    a: u32,
+    b: u32,
+    /// c(n) indexed by n itself (entries outside 16..=1024 are 0); 2048 entries so that
+    /// `n & 2047` is a provably in-bounds index.
+    table: Box<[u32; 2048]>,
+    sat_max: u64,
+    wrap_mask: u64,
+}
+
+impl EvalConsts {
+    pub(crate) fn new(p: &Pipeline) -> Option<EvalConsts> {
+        let mut prev = p.sq[3].to;
+        let nl = match &p.nl {
+            None => None,
+            Some(s) => {
+                if s.input_frac > 31 || s.frac > 31 {
+                    return None;
+                }
+                let r = Rq::new(&s.rq, 1u128 << (prev + s.input_frac))?;
+                prev = s.frac;
+                Some(r)
+            }
+        };
+        let mut out_max = 1u64 << prev;
+        let coef = match &p.coef {
+            None => None,
+            Some(c) => {
+                let cmax = *c.coef.table.iter().max().unwrap();
+                if cmax > u32::MAX as u128 {
+                    return None;
+                }
+                let rq = Rq::new(&c.rq, (1u128 << prev) * cmax)?;
+                let max = c.out.max_raw() as u64;
+                out_max = max;
+                let (form, a, b) = match c.coef.form {
+                    CoefForm::Linear { a, b } if a <= u32::MAX as u128 && b <= u32::MAX as u128 => {
+                        (COEF_LINEAR, a as u32, b as u32)
+                    }
+                    _ => (COEF_TABLE, 0, 0),
+                };
+                let mut table = Box::new([0u32; 2048]);
+                for (i, &v) in c.coef.table.iter().enumerate() {
+                    table[i + 16] = v as u32;
+                }
+                let (sat_max, wrap_mask) = match c.overflow {
+                    Overflow::Saturate => (max, u64::MAX),
+                    Overflow::Wrap => (u64::MAX, max),
+                };
+                Some(CoefConsts {
+                    form,
+                    rq,
+                    a,
+                    b,
+                    table,
+                    sat_max,
+                    wrap_mask,
+                })
+            }
+        };
+        Some(EvalConsts { nl, coef, out_max })
+    }
+}
+
+/// The lobe of every sample (the slices have equal length).
+#[inline(always)]
+pub(crate) fn lobe_loop<X: Lane, L: Lane, const LS: bool>(
+    k: &LobeConsts,
+    x: &[X],
+    n: &[u16],
+    lobe: &mut [L],
+) {
+    let k = *k;
+    for ((l, &x), &n) in lobe.iter_mut().zip(x).zip(n) {
+        *l = L::from64(k.lobe::<LS>(x.lo32(), n) as u64);
+    }
+}
+
+/// Lobe and output of every sample; `NL` and `COEF` are the stages that exist, fixed per
+/// call so that nothing per sample depends on the config.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn eval_loop<X: Lane, O: Lane, const NL: bool, const COEF: u8, const LS: bool>(
+    k: &LobeConsts,
+    e: &EvalConsts,
+    x: &[X],
+    n: &[u16],
+    nl: &[X],
+    lobe: &mut [O],
+    out: &mut [O],
+) {
+    let k = *k;
+    let nlr = e.nl.unwrap_or(k.mul);
+    let (crq, a, b, sat, wrap, table) = match &e.coef {
+        Some(c) => (c.rq, c.a, c.b, c.sat_max, c.wrap_mask, &*c.table),
+        None => (k.mul, 0, 0, 0, 0, &[0u32; 2048]),
+    };
+    let len = x.len();
+    let (x, n, lobe, out) = (&x[..len], &n[..len], &mut lobe[..len], &mut out[..len]);
+    let nl = if NL { &nl[..len] } else { &nl[..0] };
+    for i in 0..len {
+        let l = k.lobe::<LS>(x[i].lo32(), n[i]);
+        lobe[i] = O::from64(l as u64);
+        let mut s = l as u64;
+        if NL {
+            s = nlr.apply::<true>(s * nl[i].lo32() as u64);
+        }
+        if COEF != COEF_NONE {
+            let c = if COEF == COEF_LINEAR {
+                a as u64 * n[i] as u64 + b as u64
+            } else {
+                table[n[i] as usize & 2047] as u64
+            };
+            let y = crq.apply::<true>((s as u32 as u64) * (c as u32 as u64));
+            s = y.min(sat) & wrap;
+        }
+        out[i] = O::from64(s);
+    }
+}
