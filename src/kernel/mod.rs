@@ -24,7 +24,9 @@ mod narrow;
 mod wide;
 
 use crate::datapath::Pipeline;
-use narrow::{EvalConsts, Lane, LobeConsts, COEF_LINEAR, COEF_NONE, COEF_TABLE};
+use narrow::{
+    EvalConsts, Lane, LobeConsts, COEF_LINEAR, COEF_NONE, COEF_TABLE, RM_ADD, RM_TIE, RM_TRUNC,
+};
 
 /// A code path of the kernel: the instruction set the loops were compiled for.
 ///
@@ -125,10 +127,12 @@ struct NarrowLobe<'a, X, L> {
 impl<X: Lane, L: Lane> Job for NarrowLobe<'_, X, L> {
     #[inline(always)]
     fn run(self) {
-        if self.k.left_shifts() {
-            narrow::lobe_loop::<X, L, true>(self.k, self.x, self.n, self.lobe)
-        } else {
-            narrow::lobe_loop::<X, L, false>(self.k, self.x, self.n, self.lobe)
+        let (k, x, n, l) = (self.k, self.x, self.n, self.lobe);
+        match (k.left_shifts(), k.mode()) {
+            (false, RM_TRUNC) => narrow::lobe_loop::<X, L, false, RM_TRUNC>(k, x, n, l),
+            (false, RM_ADD) => narrow::lobe_loop::<X, L, false, RM_ADD>(k, x, n, l),
+            (false, _) => narrow::lobe_loop::<X, L, false, RM_TIE>(k, x, n, l),
+            (true, _) => narrow::lobe_loop::<X, L, true, RM_TIE>(k, x, n, l),
         }
     }
 }
@@ -146,15 +150,16 @@ struct NarrowEval<'a, X, O, const NL: bool, const COEF: u8> {
 impl<X: Lane, O: Lane, const NL: bool, const COEF: u8> Job for NarrowEval<'_, X, O, NL, COEF> {
     #[inline(always)]
     fn run(self) {
-        let (k, e) = (self.k, self.e);
-        if k.left_shifts() {
-            narrow::eval_loop::<X, O, NL, COEF, true>(
-                k, e, self.x, self.n, self.nl, self.lobe, self.out,
-            )
-        } else {
-            narrow::eval_loop::<X, O, NL, COEF, false>(
-                k, e, self.x, self.n, self.nl, self.lobe, self.out,
-            )
+        let (k, e, x, n, nl, l, o) = (self.k, self.e, self.x, self.n, self.nl, self.lobe, self.out);
+        match (k.left_shifts(), k.mode()) {
+            (false, RM_TRUNC) => {
+                narrow::eval_loop::<X, O, NL, COEF, false, RM_TRUNC>(k, e, x, n, nl, l, o)
+            }
+            (false, RM_ADD) => {
+                narrow::eval_loop::<X, O, NL, COEF, false, RM_ADD>(k, e, x, n, nl, l, o)
+            }
+            (false, _) => narrow::eval_loop::<X, O, NL, COEF, false, RM_TIE>(k, e, x, n, nl, l, o),
+            (true, _) => narrow::eval_loop::<X, O, NL, COEF, true, RM_TIE>(k, e, x, n, nl, l, o),
         }
     }
 }

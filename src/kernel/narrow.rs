@@ -33,11 +33,28 @@ impl Rq {
         })
     }
 
-    /// Apply; `LS` is whether any stage of the chain shifts left (else `l` is known to be 0).
+    /// Apply. `LS`: whether any stage of the chain shifts left (else `l` is known to be 0);
+    /// `RM`: which rounding terms any stage of the chain has ([`RM_TRUNC`]: none, [`RM_ADD`]:
+    /// only the constant, [`RM_TIE`]: also the half-even tie bit). Both are fixed per call.
     #[inline(always)]
-    fn apply<const LS: bool>(self, p: u64) -> u64 {
+    fn apply<const LS: bool, const RM: u8>(self, p: u64) -> u64 {
         let p = if LS { p << self.l } else { p };
-        (p + self.c + ((p & self.t != 0) as u64)) >> self.s
+        match RM {
+            RM_TRUNC => p >> self.s,
+            RM_ADD => (p + self.c) >> self.s,
+            _ => (p + self.c + ((p & self.t != 0) as u64)) >> self.s,
+        }
+    }
+
+    /// The rounding terms this requantization needs.
+    fn mode(&self) -> u8 {
+        if self.t != 0 {
+            RM_TIE
+        } else if self.c != 0 {
+            RM_ADD
+        } else {
+            RM_TRUNC
+        }
     }
 }
 
@@ -68,6 +85,13 @@ impl Lane for u64 {
         v
     }
 }
+
+/// Rounding terms of a chain: none (every stage truncates or is exact).
+pub(crate) const RM_TRUNC: u8 = 0;
+/// Only the added constant (ceil, half-up, half-down somewhere).
+pub(crate) const RM_ADD: u8 = 1;
+/// The constant and the half-even tie bit.
+pub(crate) const RM_TIE: u8 = 2;
 
 /// How the coefficient is formed in the narrow eval loop.
 pub(crate) const COEF_NONE: u8 = 0;
@@ -113,14 +137,19 @@ impl LobeConsts {
         self.mul.l != 0 || self.sq.iter().any(|r| r.l != 0)
     }
 
+    /// The rounding terms any stage of the chain needs.
+    pub(crate) fn mode(&self) -> u8 {
+        self.sq.iter().map(Rq::mode).fold(self.mul.mode(), u8::max)
+    }
+
     /// One sample's lobe (sq4); `x ≤ 1.0`, `n` in 16..=1024.
     #[inline(always)]
-    pub(crate) fn lobe<const LS: bool>(&self, x: u32, n: u16) -> u32 {
+    pub(crate) fn lobe<const LS: bool, const RM: u8>(&self, x: u32, n: u16) -> u32 {
         let d = self.one_in.wrapping_sub(x) as u64;
-        let m = self.mul.apply::<LS>(d * n as u64);
+        let m = self.mul.apply::<LS, RM>(d * n as u64);
         let mut s = self.one_mul.saturating_sub(m) as u32;
         for r in self.sq {
-            s = r.apply::<LS>(s as u64 * s as u64) as u32;
+            s = r.apply::<LS, RM>(s as u64 * s as u64) as u32;
         }
         s
     }
@@ -204,7 +233,7 @@ impl EvalConsts {
 
 /// The lobe of every sample (the slices have equal length).
 #[inline(always)]
-pub(crate) fn lobe_loop<X: Lane, L: Lane, const LS: bool>(
+pub(crate) fn lobe_loop<X: Lane, L: Lane, const LS: bool, const RM: u8>(
     k: &LobeConsts,
     x: &[X],
     n: &[u16],
@@ -212,7 +241,7 @@ pub(crate) fn lobe_loop<X: Lane, L: Lane, const LS: bool>(
 ) {
     let k = *k;
     for ((l, &x), &n) in lobe.iter_mut().zip(x).zip(n) {
-        *l = L::from64(k.lobe::<LS>(x.lo32(), n) as u64);
+        *l = L::from64(k.lobe::<LS, RM>(x.lo32(), n) as u64);
     }
 }
 
@@ -220,7 +249,14 @@ pub(crate) fn lobe_loop<X: Lane, L: Lane, const LS: bool>(
 /// call so that nothing per sample depends on the config.
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
-pub(crate) fn eval_loop<X: Lane, O: Lane, const NL: bool, const COEF: u8, const LS: bool>(
+pub(crate) fn eval_loop<
+    X: Lane,
+    O: Lane,
+    const NL: bool,
+    const COEF: u8,
+    const LS: bool,
+    const RM: u8,
+>(
     k: &LobeConsts,
     e: &EvalConsts,
     x: &[X],
@@ -239,11 +275,11 @@ pub(crate) fn eval_loop<X: Lane, O: Lane, const NL: bool, const COEF: u8, const 
     let (x, n, lobe, out) = (&x[..len], &n[..len], &mut lobe[..len], &mut out[..len]);
     let nl = if NL { &nl[..len] } else { &nl[..0] };
     for i in 0..len {
-        let l = k.lobe::<LS>(x[i].lo32(), n[i]);
+        let l = k.lobe::<LS, RM>(x[i].lo32(), n[i]);
         lobe[i] = O::from64(l as u64);
         let mut s = l as u64;
         if NL {
-            s = nlr.apply::<true>(s * nl[i].lo32() as u64);
+            s = nlr.apply::<true, RM_TIE>(s * nl[i].lo32() as u64);
         }
         if COEF != COEF_NONE {
             let c = if COEF == COEF_LINEAR {
@@ -251,7 +287,7 @@ pub(crate) fn eval_loop<X: Lane, O: Lane, const NL: bool, const COEF: u8, const 
             } else {
                 table[n[i] as usize & 2047] as u64
             };
-            let y = crq.apply::<true>((s as u32 as u64) * (c as u32 as u64));
+            let y = crq.apply::<true, RM_TIE>((s as u32 as u64) * (c as u32 as u64));
             s = y.min(sat) & wrap;
         }
         out[i] = O::from64(s);
