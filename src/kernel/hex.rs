@@ -83,7 +83,6 @@ pub fn write_hex_lines(fields: &[Field], out: &mut Vec<u8>) {
                 // bits ≤ 64 and total ≤ 64: the first shift of a full 64-bit field is of 0.
                 w = w.checked_shl(f.bits).unwrap_or(0) | (f.values[i] & mask);
             }
-            let mut w = w;
             for b in line[..d].iter_mut().rev() {
                 *b = DIGITS[(w & 15) as usize];
                 w >>= 4;
