@@ -4,6 +4,7 @@
 //!
 //! One file per subcommand: its `clap` arguments and a `run` that calls the library.
 
+mod bench;
 mod eval;
 mod paper;
 mod render;
@@ -29,6 +30,8 @@ enum Cmd {
     Paper(paper::PaperArgs),
     /// Render a JSON scene three ways (f64 cos^n, f64 cs_16, the pipeline) with an error map.
     Render(render::RenderArgs),
+    /// Time the batch kernel per fraction width and rounding on this machine.
+    Bench(bench::BenchArgs),
 }
 
 /// Run the command line; returns the exit status.
@@ -59,6 +62,7 @@ pub fn main() -> i32 {
         Cmd::Eval(a) => eval::run(a),
         Cmd::Paper(a) => paper::run(a),
         Cmd::Render(a) => render::run(a),
+        Cmd::Bench(a) => bench::run(a),
     };
     match r {
         Ok(code) => code,
