@@ -113,25 +113,6 @@ proptest! {
         let err = (p.lobe_format().to_f64(t.lobe as i128) - reference::cs16(xv, n as f64)).abs();
         prop_assert!(err <= p.lobe_error_bound() + 1e-13, "err {err} bound {}", p.lobe_error_bound());
     }
-
-    /// The batch path gives the scalar model's bits.
-    #[test]
-    fn batch_equals_scalar(cfg in config(48), seed in any::<u64>()) {
-        let p = Pipeline::new(&cfg).unwrap();
-        let one = 1u64 << p.f_in;
-        let mut s = seed | 1;
-        let mut next = || { s ^= s << 13; s ^= s >> 7; s ^= s << 17; s };
-        let len = 257;
-        let x: Vec<u64> = (0..len).map(|i| if i < 3 { [0, one, one - 1][i] } else { next() % (one + 1) }).collect();
-        let n: Vec<u16> = (0..len).map(|_| 16 + (next() % 1009) as u16).collect();
-        let nl: Option<Vec<u64>> = p.nl.as_ref().map(|st| (0..len).map(|_| next() % ((1u64 << st.input_frac) + 1)).collect());
-        let (mut lobe, mut out) = (vec![0; len], vec![0; len]);
-        p.eval_batch(&x, &n, nl.as_deref(), &mut lobe, &mut out).unwrap();
-        for i in 0..len {
-            let t = p.eval(x[i], n[i] as u32, nl.as_ref().map(|v| v[i])).unwrap();
-            prop_assert_eq!((lobe[i] as u128, out[i] as u128), (t.lobe, t.out), "i={}", i);
-        }
-    }
 }
 
 #[test]

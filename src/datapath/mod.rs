@@ -1,9 +1,9 @@
 //! The datapath: the config (serde), the built pipeline of stages, the quantized
 //! coefficient, and one-sample evaluation with taps. The contract is `docs/datapath.md`.
 //!
-//! Invariant: the batch path ([`Pipeline::eval_batch`], [`Pipeline::eval_unchecked`]) does no
-//! per-sample work that depends on the config beyond the constants resolved when the
-//! pipeline was built.
+//! Invariant: [`Pipeline::eval`] is the plain scalar model, written with the functions of
+//! [`stage`]; the batch paths (in `crate::kernel`) use the constants resolved here
+//! ([`Requant`]) and are tested bit for bit against it.
 
 mod bound;
 mod coef;
