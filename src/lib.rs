@@ -20,5 +20,7 @@ pub mod format;
 pub mod kernel;
 pub mod paper;
 pub mod reference;
+pub mod report;
+pub mod sweep;
 
 pub use error::{Error, Result};

@@ -5,7 +5,10 @@
 //! One file per subcommand: its `clap` arguments and a `run` that calls the library.
 
 mod eval;
+mod merge;
 mod paper;
+mod report;
+mod sweep;
 
 use clap::{Parser, Subcommand};
 
@@ -26,6 +29,12 @@ enum Cmd {
     Eval(eval::EvalArgs),
     /// Reproduce the paper's coefficients, residuals and error figures (paper.json, paper.md).
     Paper(paper::PaperArgs),
+    /// Sweep a family of configs over (x, n): metrics, bounds, energy (report.json, report.md, SVG).
+    Sweep(sweep::SweepArgs),
+    /// The main job: the default sweep, the energy table and the paper into ./glint-report/.
+    Report(report::ReportArgs),
+    /// Merge shard outputs of `glint sweep --shard K/N` into one report.
+    Merge(merge::MergeArgs),
 }
 
 /// Run the command line; returns the exit status.
@@ -55,6 +64,9 @@ pub fn main() -> i32 {
     let r = match cli.cmd {
         Cmd::Eval(a) => eval::run(a),
         Cmd::Paper(a) => paper::run(a),
+        Cmd::Sweep(a) => sweep::run(a),
+        Cmd::Report(a) => report::run(a),
+        Cmd::Merge(a) => merge::run(a),
     };
     match r {
         Ok(code) => code,

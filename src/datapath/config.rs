@@ -26,11 +26,20 @@ pub enum CoefSource {
     Classical,
     /// `1 / (2π·Int(n))` of the cs_16 lobe, integrated in f64 per n (a per-n table).
     Exact,
+    /// Energy-safe linear constants: chosen from the bit-accurate lobe of this very config so
+    /// that the quantized pipeline's reflectance never exceeds 1 for any n, then rounded down
+    /// (see [`crate::datapath::Coefficient`] and `coef.rs`).
+    Safe,
 }
 
 impl CoefSource {
     /// All sources.
-    pub const ALL: [CoefSource; 3] = [CoefSource::Paper, CoefSource::Classical, CoefSource::Exact];
+    pub const ALL: [CoefSource; 4] = [
+        CoefSource::Paper,
+        CoefSource::Classical,
+        CoefSource::Exact,
+        CoefSource::Safe,
+    ];
 
     /// The config name.
     ///
@@ -42,6 +51,7 @@ impl CoefSource {
             CoefSource::Paper => "paper",
             CoefSource::Classical => "classical",
             CoefSource::Exact => "exact",
+            CoefSource::Safe => "safe",
         }
     }
 }

@@ -14,7 +14,10 @@ mod pipeline;
 pub mod stage;
 
 pub use bound::rounding_error;
-pub use coef::{coef_f64, CoefForm, Coefficient, N_COUNT, N_MAX, N_MIN};
+pub use coef::{
+    albedo_of_sum, coef_f64, energy_weight, CoefForm, Coefficient, ENERGY_WEIGHT_FRAC, N_COUNT,
+    N_MAX, N_MIN,
+};
 pub use config::{CoefMulSpec, CoefSource, Config, InputSpec, NlSpec, StageSpec, PRESETS};
 pub use explain::{quantize_unit, Bits, Explain, F64Refs, StageOut};
 pub use hard::{square_tie_operands, tie_operands, HardCase, HardClass, TIE_NS};

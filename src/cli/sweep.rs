@@ -1,0 +1,144 @@
+//! `glint sweep`: a family of configs over (x, n) into report.json, report.md, plots and the
+//! mergeable `sweep-state.json`.
+
+use clap::Args;
+use glint::datapath::Config;
+use glint::sweep::{self, Mode, Shard, Spec, State};
+use glint::{Error, Result};
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+/// The state file a sweep writes and `glint merge` reads.
+pub const STATE_FILE: &str = "sweep-state.json";
+
+#[derive(Args)]
+pub struct SweepArgs {
+    /// A preset (q8, q12, q16, q24) or the path of a JSON config: the family's base.
+    #[arg(long, default_value = "q16")]
+    config: String,
+    /// Uniform widths of the family (every stage's fraction bits): 8..=24, 8..24 or 8,12,16.
+    #[arg(long)]
+    widths: Option<String>,
+    /// Rounding modes of the family (every rounding stage): e.g. trunc,half-even.
+    #[arg(long)]
+    rounding: Option<String>,
+    /// Exponent range.
+    #[arg(long, default_value = "16..=1024")]
+    n: String,
+    /// Every input code × every n, whatever the size.
+    #[arg(long, conflicts_with_all = ["samples", "seed"])]
+    exhaustive: bool,
+    /// Stratified sampling with about this many samples per config (plus the hard cases).
+    #[arg(long)]
+    samples: Option<u64>,
+    /// Seed of the sampling.
+    #[arg(long)]
+    seed: Option<u64>,
+    /// Run shard K of N (0-based), e.g. 2/4; combine the outputs with `glint merge`.
+    #[arg(long)]
+    shard: Option<String>,
+    /// Output directory.
+    #[arg(long)]
+    out: PathBuf,
+    /// No progress bar.
+    #[arg(long)]
+    quiet: bool,
+}
+
+/// A progress bar on stderr, shown only when stderr is a terminal, not `quiet`, and the run
+/// has lasted a second.
+pub struct Bar {
+    bar: ProgressBar,
+    start: Instant,
+    enabled: bool,
+    shown: std::sync::atomic::AtomicBool,
+}
+
+impl Bar {
+    pub fn new(total: u64, quiet: bool) -> Bar {
+        let bar = ProgressBar::with_draw_target(Some(total), ProgressDrawTarget::hidden());
+        bar.set_style(
+            ProgressStyle::with_template(
+                "{elapsed_precise} [{bar:40}] {pos}/{len} chunks, eta {eta}",
+            )
+            .expect("template")
+            .progress_chars("=> "),
+        );
+        Bar {
+            bar,
+            start: Instant::now(),
+            enabled: !quiet && std::io::stderr().is_terminal(),
+            shown: false.into(),
+        }
+    }
+
+    pub fn inc(&self, k: u64) {
+        self.bar.inc(k);
+        use std::sync::atomic::Ordering::Relaxed;
+        if self.enabled && !self.shown.load(Relaxed) && self.start.elapsed().as_secs_f64() > 1.0 {
+            self.shown.store(true, Relaxed);
+            self.bar.set_draw_target(ProgressDrawTarget::stderr());
+        }
+    }
+
+    pub fn finish(&self) {
+        self.bar.finish_and_clear();
+    }
+}
+
+/// Write a state, its report and plots into `dir`.
+pub fn write_outputs(dir: &Path, state: &State, elapsed: f64) -> Result<()> {
+    let mut report = glint::report::build(state, true)?;
+    report.elapsed_s = elapsed;
+    glint::report::write(dir, &report).map_err(|e| Error::io(dir, e))?;
+    let json = serde_json::to_string(state).expect("serializable");
+    glint::report::write_atomic(&dir.join(STATE_FILE), &json).map_err(|e| Error::io(dir, e))
+}
+
+pub fn run(a: SweepArgs) -> Result<i32> {
+    let t = Instant::now();
+    let base = Config::load(&a.config)?;
+    let widths = a.widths.as_deref().map(sweep::parse_widths).transpose()?;
+    let rounds = a
+        .rounding
+        .as_deref()
+        .map(sweep::parse_roundings)
+        .transpose()?;
+    let (n_lo, n_hi) = sweep::parse_n_range(&a.n)?;
+    let shard = a
+        .shard
+        .as_deref()
+        .map(Shard::parse)
+        .transpose()?
+        .unwrap_or(Shard::ALL);
+    let mode = if a.exhaustive {
+        Some(Mode::Exhaustive)
+    } else if a.samples.is_some() || a.seed.is_some() {
+        let samples = a.samples.unwrap_or(sweep::DEFAULT_SAMPLES);
+        if samples == 0 {
+            return Err(Error::Input("--samples must be at least 1".into()));
+        }
+        Some(Mode::Sampled {
+            samples,
+            seed: a.seed.unwrap_or(sweep::DEFAULT_SEED),
+        })
+    } else {
+        None
+    };
+    let spec = Spec {
+        n_lo,
+        n_hi,
+        mode,
+        ..Spec::default()
+    };
+    let cfgs = sweep::expand(&base, widths.as_deref(), rounds.as_deref());
+    let total = sweep::chunk_count(&cfgs, &spec, shard)?; // builds every config: errors before writing
+    let bar = Bar::new(total, a.quiet);
+    let state = sweep::run(&cfgs, &spec, shard, &|k| bar.inc(k))?;
+    bar.finish();
+    write_outputs(&a.out, &state, t.elapsed().as_secs_f64())?;
+    println!("{}", a.out.join("report.md").display());
+    Ok(0)
+}
