@@ -76,7 +76,8 @@ pub(crate) fn build(cfg: &Config) -> Result<Coefficient> {
     let (int, frac) = (cm.const_int.unwrap(), cm.const_frac.unwrap());
     let round = cm.const_round.unwrap();
     let format = Format::unsigned(int, frac);
-    let wide = Format::unsigned(100, frac);
+    // wide enough for any coefficient (< 2^24), and within i128 for every frac ≤ 48
+    let wide = Format::unsigned(24, frac);
     let q = |v: f64| -> u128 {
         wide.from_f64(v, round, Overflow::Saturate)
             .expect("finite coefficient") as u128

@@ -8,7 +8,7 @@
 //! [`Spec`], never on threads or shards:
 //!
 //! - exhaustive: the input codes `0..=2^F` cut into blocks of [`BLOCK`] codes; each chunk is
-//!   one block × every n in range (the previous block's last code is evaluated again so that
+//!   one block × a group of [`N_GROUP`] consecutive n (the previous block's last code is evaluated again so that
 //!   monotonicity is checked across block boundaries);
 //! - sampled: one chunk per n, holding `samples / n_count` stratified codes (one per equal
 //!   stratum of the code range, drawn with a SplitMix64 stream seeded by `(seed, n)`), each
@@ -50,6 +50,8 @@ use serde::{Deserialize, Serialize};
 
 /// Codes per exhaustive chunk.
 pub const BLOCK: u64 = 4096;
+/// Exponents per exhaustive chunk.
+pub const N_GROUP: u32 = 64;
 /// Exhaustive is the default when codes × exponents is at most this.
 pub const EXHAUSTIVE_LIMIT: u64 = 1 << 30;
 /// Default sample count of a sampled sweep (per config).
@@ -381,8 +383,13 @@ impl Acc {
 /// A chunk of work.
 #[derive(Debug, Clone, Copy)]
 enum Chunk {
-    /// Codes `lo..hi` × every n.
-    Block { lo: u64, hi: u64 },
+    /// Codes `lo..hi` × n in `n_lo..=n_hi`.
+    Block {
+        lo: u64,
+        hi: u64,
+        n_lo: u32,
+        n_hi: u32,
+    },
     /// Stratified samples at one n.
     Strata { n: u32 },
     /// The hard cases.
@@ -431,12 +438,21 @@ impl Ctx {
         match self.mode {
             Mode::Exhaustive => {
                 let codes = self.one + 1;
-                (0..codes.div_ceil(BLOCK))
-                    .map(|b| Chunk::Block {
-                        lo: b * BLOCK,
-                        hi: ((b + 1) * BLOCK).min(codes),
-                    })
-                    .collect()
+                let mut v = vec![];
+                for b in 0..codes.div_ceil(BLOCK) {
+                    let mut n = self.spec.n_lo;
+                    while n <= self.spec.n_hi {
+                        let hi = (n + N_GROUP - 1).min(self.spec.n_hi);
+                        v.push(Chunk::Block {
+                            lo: b * BLOCK,
+                            hi: ((b + 1) * BLOCK).min(codes),
+                            n_lo: n,
+                            n_hi: hi,
+                        });
+                        n = hi + 1;
+                    }
+                }
+                v
             }
             Mode::Sampled { .. } => (self.spec.n_lo..=self.spec.n_hi)
                 .map(|n| Chunk::Strata { n })
@@ -522,7 +538,7 @@ impl Ctx {
         let has_nl = self.nl_one.is_some();
         let inv = 1.0 / self.one as f64;
         match chunk {
-            Chunk::Block { lo, hi } => {
+            Chunk::Block { lo, hi, n_lo, n_hi } => {
                 // index 0 is the previous code (lo − 1) when lo > 0
                 let start = lo.saturating_sub(1);
                 let len = (hi - start) as usize;
@@ -541,12 +557,12 @@ impl Ctx {
                     b.x.iter()
                         .map(|&x| if x == 0 || x == self.one { 1 } else { 2 })
                         .collect();
-                let n0 = self.spec.n_lo as f64;
+                let n0 = n_lo as f64;
                 let mut cpow: Vec<f64> = xf
                     .iter()
                     .map(|&x| if x > 0.0 { (n0 * x.ln()).exp() } else { 0.0 })
                     .collect();
-                for n in self.spec.n_lo..=self.spec.n_hi {
+                for n in n_lo..=n_hi {
                     b.n.fill(n as u16);
                     b.run(&self.k, has_nl);
                     let a = n as f64 / 16.0;
