@@ -219,7 +219,7 @@ fn safe_coefficient_never_gains_energy() {
         (12, Round::HalfEven, Model::BlinnPhongHeightfield),
     ] {
         let c = Config::uniform("safe", w, r, m, CoefSource::Safe);
-        let st = sweep::run(&[c.clone()], &sp, Shard::ALL, &|_| {}).unwrap();
+        let st = sweep::run(std::slice::from_ref(&c), &sp, Shard::ALL, &|_| {}).unwrap();
         let rep = glint::report::build(&st, false).unwrap();
         let cr = &rep.configs[0];
         let max = cr.max_albedo.unwrap();

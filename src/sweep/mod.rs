@@ -617,7 +617,7 @@ impl Ctx {
                 b.run(&self.k, has_nl);
                 let a = n as f64 / 16.0;
                 let mut asum = 0u128;
-                for j in 0..k as usize {
+                for (j, &wj) in weight.iter().enumerate() {
                     let i = 2 * j + 1;
                     let x = b.x[i];
                     let xf = x as f64 * inv;
@@ -640,7 +640,7 @@ impl Ctx {
                     );
                     asum += b.out[i] as u128
                         * energy_weight(self.model, x, self.p.f_in) as u128
-                        * weight[j];
+                        * wj;
                     if x > 0 {
                         acc.pairs += 1;
                         acc.lobe_decreases += (b.lobe[i] < b.lobe[i - 1]) as u64;
