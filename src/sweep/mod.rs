@@ -638,9 +638,8 @@ impl Ctx {
                         cs,
                         cosn,
                     );
-                    asum += b.out[i] as u128
-                        * energy_weight(self.model, x, self.p.f_in) as u128
-                        * wj;
+                    asum +=
+                        b.out[i] as u128 * energy_weight(self.model, x, self.p.f_in) as u128 * wj;
                     if x > 0 {
                         acc.pairs += 1;
                         acc.lobe_decreases += (b.lobe[i] < b.lobe[i - 1]) as u64;
