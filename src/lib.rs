@@ -21,6 +21,8 @@ pub mod format;
 pub mod kernel;
 pub mod paper;
 pub mod reference;
+pub mod report;
 pub mod scene;
+pub mod sweep;
 
 pub use error::{Error, Result};

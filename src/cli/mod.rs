@@ -6,8 +6,11 @@
 
 mod bench;
 mod eval;
+mod merge;
 mod paper;
 mod render;
+mod report;
+mod sweep;
 
 use clap::{Parser, Subcommand};
 
@@ -32,6 +35,12 @@ enum Cmd {
     Render(render::RenderArgs),
     /// Time the batch kernel per fraction width and rounding on this machine.
     Bench(bench::BenchArgs),
+    /// Sweep a family of configs over (x, n): metrics, bounds, energy (report.json, report.md, SVG).
+    Sweep(sweep::SweepArgs),
+    /// The main job: the default sweep, the energy table and the paper into ./glint-report/.
+    Report(report::ReportArgs),
+    /// Merge shard outputs of `glint sweep --shard K/N` into one report.
+    Merge(merge::MergeArgs),
 }
 
 /// Run the command line; returns the exit status.
@@ -63,6 +72,9 @@ pub fn main() -> i32 {
         Cmd::Paper(a) => paper::run(a),
         Cmd::Render(a) => render::run(a),
         Cmd::Bench(a) => bench::run(a),
+        Cmd::Sweep(a) => sweep::run(a),
+        Cmd::Report(a) => report::run(a),
+        Cmd::Merge(a) => merge::run(a),
     };
     match r {
         Ok(code) => code,

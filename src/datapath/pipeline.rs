@@ -373,14 +373,40 @@ impl Pipeline {
     pub fn eval(&self, x: u64, n: u32, nl: Option<u64>) -> Result<Trace> {
         self.check_inputs(x, n, nl)?;
         let mut taps = Vec::with_capacity(9);
-        let mut tap = |kind, bits: u128, format: Format| {
+        let (lobe, out) = self.run(x, n, nl.unwrap_or(0), |kind, bits, format| {
             taps.push(Tap {
                 kind,
                 bits,
                 format,
                 value: format.to_f64(bits as i128),
             })
-        };
+        });
+        Ok(Trace { taps, lobe, out })
+    }
+
+    /// [`Pipeline::eval`] without the checks and taps: (lobe, out) of one sample whose inputs
+    /// are known to be valid (`nl` is ignored when there is no N·L multiply). The same code
+    /// as `eval`, for callers that evaluate many samples without the kernel.
+    ///
+    /// ```
+    /// use glint::datapath::{Config, Pipeline};
+    /// let p = Pipeline::new(&Config::preset("q8").unwrap()).unwrap();
+    /// let t = p.eval(200, 300, None).unwrap();
+    /// assert_eq!(p.eval_raw(200, 300, 0), (t.lobe, t.out));
+    /// ```
+    pub fn eval_raw(&self, x: u64, n: u32, nl: u64) -> (u128, u128) {
+        self.run(x, n, nl, |_, _, _| {})
+    }
+
+    /// The stages in order, each output handed to `tap`; returns (lobe, out).
+    #[inline]
+    fn run(
+        &self,
+        x: u64,
+        n: u32,
+        nl: u64,
+        mut tap: impl FnMut(StageKind, u128, Format),
+    ) -> (u128, u128) {
         let d = stage::sub(x as u128, self.f_in);
         tap(StageKind::Sub, d, Format::unsigned(1, self.f_in));
         let m = stage::mul(d, n, self.f_in, self.f_mul, self.mul.round);
@@ -400,8 +426,8 @@ impl Pipeline {
             tap(k, s, Format::unsigned(1, f));
         }
         let lobe = s;
-        if let (Some(st), Some(v)) = (&self.nl, nl) {
-            s = stage::mul_round(s, f, v as u128, st.input_frac, st.frac, st.round);
+        if let Some(st) = &self.nl {
+            s = stage::mul_round(s, f, nl as u128, st.input_frac, st.frac, st.round);
             f = st.frac;
             tap(StageKind::Nl, s, Format::unsigned(1, f));
         }
@@ -417,6 +443,6 @@ impl Pipeline {
             );
             tap(StageKind::Coef, s, c.out);
         }
-        Ok(Trace { taps, lobe, out: s })
+        (lobe, s)
     }
 }
