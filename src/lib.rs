@@ -20,5 +20,6 @@ pub mod format;
 pub mod kernel;
 pub mod paper;
 pub mod reference;
+pub mod vectors;
 
 pub use error::{Error, Result};

@@ -4,8 +4,11 @@
 //!
 //! One file per subcommand: its `clap` arguments and a `run` that calls the library.
 
+mod check;
 mod eval;
 mod paper;
+mod vectors;
+mod verify;
 
 use clap::{Parser, Subcommand};
 
@@ -26,6 +29,12 @@ enum Cmd {
     Eval(eval::EvalArgs),
     /// Reproduce the paper's coefficients, residuals and error figures (paper.json, paper.md).
     Paper(paper::PaperArgs),
+    /// Write golden vectors (hex/csv/jsonl) and their manifest for a config.
+    Vectors(vectors::VectorsArgs),
+    /// Compare a testbench's results file with a golden set (exit 1 on any mismatch).
+    Verify(verify::VerifyArgs),
+    /// Regenerate committed vector sets from their manifests and compare (exit 1 if any differ).
+    Check(check::CheckArgs),
 }
 
 /// Run the command line; returns the exit status.
@@ -55,6 +64,9 @@ pub fn main() -> i32 {
     let r = match cli.cmd {
         Cmd::Eval(a) => eval::run(a),
         Cmd::Paper(a) => paper::run(a),
+        Cmd::Vectors(a) => vectors::run(a),
+        Cmd::Verify(a) => verify::run(a),
+        Cmd::Check(a) => check::run(a),
     };
     match r {
         Ok(code) => code,

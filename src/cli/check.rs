@@ -1,0 +1,29 @@
+//! `glint check DIR`: regenerate committed vector sets and compare them bit for bit.
+
+use clap::Args;
+use glint::vectors::check_dir;
+use glint::Result;
+use std::path::PathBuf;
+
+#[derive(Args)]
+pub struct CheckArgs {
+    /// Directory with vector sets and their manifests (e.g. vectors/).
+    dir: PathBuf,
+}
+
+pub fn run(a: CheckArgs) -> Result<i32> {
+    let r = check_dir(&a.dir)?;
+    for (path, diffs) in &r.sets {
+        if diffs.is_empty() {
+            println!("ok      {}", path.display());
+        } else {
+            println!("DIFFERS {}", path.display());
+            for d in diffs {
+                println!("  {d}");
+            }
+        }
+    }
+    let bad = r.sets.iter().filter(|s| !s.1.is_empty()).count();
+    println!("{} sets checked, {bad} differ", r.sets.len());
+    Ok(if r.ok() { 0 } else { 1 })
+}

@@ -1,0 +1,35 @@
+//! `glint verify`: compare a testbench's results with a golden set.
+
+use clap::Args;
+use glint::vectors::{verify, DutFields};
+use glint::Result;
+use std::path::PathBuf;
+
+#[derive(Args)]
+pub struct VerifyArgs {
+    /// The golden set's manifest, DIR/NAME.json.
+    #[arg(long)]
+    golden: PathBuf,
+    /// The DUT results file: one hex line per vector, the golden layout or a subset.
+    #[arg(long)]
+    dut: PathBuf,
+    /// Fields per DUT line: auto (by line width), all, lobe,out or out.
+    #[arg(long, default_value = "auto")]
+    fields: String,
+}
+
+pub fn run(a: VerifyArgs) -> Result<i32> {
+    let fields: DutFields = a.fields.parse()?;
+    let r = verify(&a.golden, &a.dut, fields)?;
+    for l in &r.listed {
+        println!("{l}");
+    }
+    if r.mismatches as usize > r.listed.len() {
+        println!("... and {} more", r.mismatches as usize - r.listed.len());
+    }
+    println!(
+        "{} vectors, {} mismatches ({:?} fields)",
+        r.vectors, r.mismatches, r.fields
+    );
+    Ok(if r.mismatches == 0 { 0 } else { 1 })
+}

@@ -1,0 +1,168 @@
+//! Which inputs a vector set holds: the hard cases, then seeded random inputs biased towards
+//! the lit part of the lobe, or every input code (`--exhaustive`). Generation is chunked so
+//! that chunks can be produced in parallel and still give the same bytes for the same seed.
+
+use crate::datapath::{HardCase, Pipeline, N_COUNT, N_MIN};
+
+/// Vectors per generation chunk.
+pub(crate) const CHUNK: usize = 1 << 16;
+
+/// The largest exhaustive set `glint vectors --exhaustive` will write.
+pub const MAX_EXHAUSTIVE: u64 = 1 << 28;
+
+/// Of 8 random vectors, how many are drawn from the lit range (d < 16/n).
+const LIT_EIGHTHS: u64 = 7;
+
+/// SplitMix64: a small, fixed, portable generator (the bytes of a golden set must not change
+/// when a dependency does).
+///
+/// ```
+/// use glint::vectors::SplitMix64;
+/// let mut a = SplitMix64::new(7);
+/// let mut b = SplitMix64::new(7);
+/// assert_eq!(a.next_u64(), b.next_u64());
+/// assert!(a.below(10) < 10);
+/// ```
+#[derive(Debug, Clone)]
+pub struct SplitMix64(u64);
+
+impl SplitMix64 {
+    /// A generator from a seed.
+    pub fn new(seed: u64) -> SplitMix64 {
+        SplitMix64(seed)
+    }
+
+    /// The next 64 random bits.
+    pub fn next_u64(&mut self) -> u64 {
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^ (z >> 31)
+    }
+
+    /// A number in `0..bound` (multiply-shift; `bound` ≥ 1).
+    pub fn below(&mut self, bound: u64) -> u64 {
+        ((self.next_u64() as u128 * bound as u128) >> 64) as u64
+    }
+}
+
+/// The input plan of a set.
+#[derive(Debug, Clone)]
+pub(crate) enum Plan {
+    /// Hard cases, then seeded random vectors.
+    Sampled { hard: Vec<HardCase>, seed: u64 },
+    /// Every x code × every n (× every N·L code).
+    Exhaustive,
+}
+
+/// One chunk of inputs with the coverage class of every vector.
+#[derive(Debug, Default)]
+pub(crate) struct Inputs {
+    pub x: Vec<u64>,
+    pub n: Vec<u16>,
+    pub nl: Vec<u64>,
+    /// Class index per vector (into [`class_names`]).
+    pub class: Vec<u8>,
+}
+
+/// Class names, indexed by the class numbers of [`Inputs::class`]: the hard-case classes
+/// (in the order they first appear), then `random-lit`, `random-uniform`, `exhaustive`.
+pub(crate) fn class_names(hard: &[HardCase]) -> Vec<String> {
+    let mut names: Vec<String> = Vec::new();
+    for h in hard {
+        let s = h.class.name();
+        if !names.contains(&s) {
+            names.push(s);
+        }
+    }
+    names.extend(["random-lit", "random-uniform", "exhaustive"].map(String::from));
+    names
+}
+
+fn exhaustive_dims(p: &Pipeline) -> (u64, u64) {
+    let xs = (1u64 << p.f_in) + 1;
+    let nls = p.nl.as_ref().map_or(1, |s| (1u64 << s.input_frac) + 1);
+    (xs, nls)
+}
+
+/// The number of vectors of the exhaustive set (saturating).
+pub(crate) fn exhaustive_count(p: &Pipeline) -> u64 {
+    let (xs, nls) = exhaustive_dims(p);
+    xs.saturating_mul(N_COUNT as u64).saturating_mul(nls)
+}
+
+impl Plan {
+    /// Vectors `start .. start + len` of the set.
+    pub(crate) fn chunk(&self, p: &Pipeline, names: &[String], start: u64, len: usize) -> Inputs {
+        let mut v = Inputs {
+            x: Vec::with_capacity(len),
+            n: Vec::with_capacity(len),
+            nl: Vec::with_capacity(len),
+            class: Vec::with_capacity(len),
+        };
+        let class_of = |s: &str| names.iter().position(|c| c == s).unwrap() as u8;
+        match self {
+            Plan::Exhaustive => {
+                let (xs, nls) = exhaustive_dims(p);
+                let ex = class_of("exhaustive");
+                for i in start..start + len as u64 {
+                    let (n, r) = (i / (xs * nls), i % (xs * nls));
+                    v.x.push(r / nls);
+                    v.n.push((N_MIN as u64 + n) as u16);
+                    v.nl.push(r % nls);
+                    v.class.push(ex);
+                }
+            }
+            Plan::Sampled { hard, seed, .. } => {
+                let one = 1u64 << p.f_in;
+                let nl_one = p.nl.as_ref().map(|s| 1u64 << s.input_frac);
+                let (lit, uni) = (class_of("random-lit"), class_of("random-uniform"));
+                let nh = hard.len() as u64;
+                // Random vectors are numbered from 0 after the hard cases; each CHUNK of them
+                // has its own generator, so any chunk can be produced on its own.
+                let mut rng: Option<(u64, SplitMix64)> = None;
+                for i in start..start + len as u64 {
+                    if i < nh {
+                        let h = &hard[i as usize];
+                        v.x.push(h.x);
+                        v.n.push(h.n);
+                        v.nl.push(h.nl.unwrap_or(0));
+                        v.class.push(class_of(&h.class.name()));
+                        continue;
+                    }
+                    let r = i - nh;
+                    let c = r / CHUNK as u64;
+                    if rng.as_ref().is_none_or(|(k, _)| *k != c) {
+                        let s = seed ^ (c + 1).wrapping_mul(0xD1B5_4A32_D192_ED03);
+                        let mut g = SplitMix64::new(s);
+                        // skip to r within the chunk
+                        for _ in 0..(r % CHUNK as u64) * 4 {
+                            g.next_u64();
+                        }
+                        rng = Some((c, g));
+                    }
+                    let g = &mut rng.as_mut().unwrap().1;
+                    // exactly four draws per vector, so that skipping is exact
+                    let n = N_MIN as u64 + g.below(N_COUNT as u64);
+                    let kind = g.below(8);
+                    let u = g.next_u64();
+                    let x = if kind < LIT_EIGHTHS {
+                        // lit: n·d < 16 (in real terms), i.e. d ≤ ceil(16·2^F_in / n)
+                        let dmax = ((16u64 << p.f_in).div_ceil(n)).min(one);
+                        one - ((u as u128 * (dmax as u128 + 1)) >> 64) as u64
+                    } else {
+                        ((u as u128 * (one as u128 + 1)) >> 64) as u64
+                    };
+                    let w = g.next_u64();
+                    let nl = nl_one.map_or(0, |o| ((w as u128 * (o as u128 + 1)) >> 64) as u64);
+                    v.x.push(x);
+                    v.n.push(n as u16);
+                    v.nl.push(nl);
+                    v.class.push(if kind < LIT_EIGHTHS { lit } else { uni });
+                }
+            }
+        }
+        v
+    }
+}

@@ -1,0 +1,190 @@
+//! The fields of a vector line, their bit positions, and the three text formats.
+
+use crate::datapath::Pipeline;
+use crate::error::{Error, Result};
+use serde::{Deserialize, Serialize};
+use std::fmt;
+use std::str::FromStr;
+
+/// One field of a vector: its name, the bit position of its LSB in the packed line, and its
+/// width in bits.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Field {
+    pub name: String,
+    pub lsb: u32,
+    pub width: u32,
+}
+
+/// The fields of a vector line, MSB first, and the packed width.
+///
+/// Without taps the layout is the default of `hdl_ref/tb_cs16.v`:
+/// `[x][n][nl (modified models only)][lobe][out]`, `out` at bit 0. With taps, one field per
+/// stage (`tap_sub`, `tap_mul`, …) sits above `x`, so the positions of the five testbench
+/// fields do not change.
+///
+/// ```
+/// use glint::{datapath::{Config, Pipeline}, vectors::Layout};
+/// let p = Pipeline::new(&Config::preset("q16").unwrap()).unwrap();
+/// let l = Layout::new(&p, false);
+/// let names: Vec<_> = l.fields.iter().map(|f| f.name.as_str()).collect();
+/// assert_eq!(names, ["x", "n", "lobe", "out"]);
+/// // out = UQ8.16 (24 bits), lobe = UQ1.16, n = 11 bits, x = UQ1.16
+/// assert_eq!(l.field("lobe").unwrap().lsb, 24);
+/// assert_eq!(l.width, 17 + 11 + 17 + 24);
+/// assert_eq!(l.hex_digits(), 18);
+/// ```
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Layout {
+    pub fields: Vec<Field>,
+    pub width: u32,
+}
+
+impl Layout {
+    /// The layout of a pipeline's vectors, with or without every stage's tap.
+    pub fn new(p: &Pipeline, taps: bool) -> Layout {
+        // LSB first: out, lobe, nl, n, x, then the taps from the last stage up.
+        let mut lsb_first: Vec<(String, u32)> = vec![
+            ("out".into(), p.out_format().width()),
+            ("lobe".into(), p.lobe_format().width()),
+        ];
+        if let Some(s) = &p.nl {
+            lsb_first.push(("nl".into(), s.input_frac + 1));
+        }
+        lsb_first.push(("n".into(), 11));
+        lsb_first.push(("x".into(), p.f_in + 1));
+        if taps {
+            for s in p.stages().iter().rev() {
+                lsb_first.push((format!("tap_{}", s.kind.name()), s.format.width()));
+            }
+        }
+        let mut lsb = 0;
+        let mut fields = Vec::new();
+        for (name, width) in lsb_first {
+            fields.push(Field { name, lsb, width });
+            lsb += width;
+        }
+        fields.reverse();
+        Layout { fields, width: lsb }
+    }
+
+    /// A field by name.
+    pub fn field(&self, name: &str) -> Option<&Field> {
+        self.fields.iter().find(|f| f.name == name)
+    }
+
+    /// Hex digits per line: ⌈width / 4⌉.
+    pub fn hex_digits(&self) -> u32 {
+        self.width.div_ceil(4)
+    }
+}
+
+/// The text format of a vector file.
+///
+/// ```
+/// use glint::vectors::VecFormat;
+/// assert_eq!("readmemh".parse::<VecFormat>().unwrap(), VecFormat::Readmemh);
+/// assert_eq!(VecFormat::Jsonl.extension(), "jsonl");
+/// assert!("xml".parse::<VecFormat>().is_err());
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "lowercase")]
+pub enum VecFormat {
+    /// One packed hex word per line, for `$readmemh` (file `NAME.hex`).
+    #[default]
+    Readmemh,
+    /// A header line with the field names, then one line of decimal values per vector.
+    Csv,
+    /// One JSON object of decimal values per line.
+    Jsonl,
+}
+
+impl VecFormat {
+    /// The config/CLI name.
+    pub fn name(self) -> &'static str {
+        match self {
+            VecFormat::Readmemh => "readmemh",
+            VecFormat::Csv => "csv",
+            VecFormat::Jsonl => "jsonl",
+        }
+    }
+
+    /// The data file's extension.
+    pub fn extension(self) -> &'static str {
+        match self {
+            VecFormat::Readmemh => "hex",
+            VecFormat::Csv => "csv",
+            VecFormat::Jsonl => "jsonl",
+        }
+    }
+}
+
+impl fmt::Display for VecFormat {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl FromStr for VecFormat {
+    type Err = Error;
+    fn from_str(s: &str) -> Result<VecFormat> {
+        match s {
+            "readmemh" | "hex" => Ok(VecFormat::Readmemh),
+            "csv" => Ok(VecFormat::Csv),
+            "jsonl" => Ok(VecFormat::Jsonl),
+            _ => Err(Error::Invalid(format!(
+                "unknown vector format '{s}' (allowed: readmemh, csv, jsonl)"
+            ))),
+        }
+    }
+}
+
+const HEX: &[u8; 16] = b"0123456789abcdef";
+
+/// Append one packed hex line (and `\n`): the values, MSB-first, each `width` bits wide
+/// (≤ 64), zero-padded on the left to whole hex digits.
+///
+/// ```
+/// let mut s = Vec::new();
+/// glint::vectors::push_hex_line(&mut s, &[(0x1, 1), (0x7ff, 11), (0x5, 4)]);
+/// assert_eq!(s, b"fff5\n");
+/// ```
+pub fn push_hex_line(buf: &mut Vec<u8>, values: &[(u64, u32)]) {
+    let total: u32 = values.iter().map(|v| v.1).sum();
+    let mut nb = total.div_ceil(4) * 4 - total; // zero pad bits first
+    let mut acc: u128 = 0;
+    for &(v, w) in values {
+        acc = (acc << w) | v as u128;
+        nb += w;
+        while nb >= 4 {
+            nb -= 4;
+            buf.push(HEX[((acc >> nb) & 15) as usize]);
+        }
+        acc &= (1u128 << nb) - 1;
+    }
+    buf.push(b'\n');
+}
+
+/// The value of the bits `lsb .. lsb + width` (width ≤ 64) of a packed hex word, or `None`
+/// if a digit in that range is not a hex digit.
+///
+/// ```
+/// use glint::vectors::hex_field;
+/// assert_eq!(hex_field(b"fff5", 0, 4), Some(5));
+/// assert_eq!(hex_field(b"fff5", 4, 11), Some(0x7ff));
+/// assert_eq!(hex_field(b"0x05", 4, 8), None);
+/// ```
+pub fn hex_field(hex: &[u8], lsb: u32, width: u32) -> Option<u64> {
+    let mut v: u128 = 0;
+    let lo = (lsb / 4) as usize;
+    let hi = (lsb + width).div_ceil(4) as usize;
+    for k in (lo..hi).rev() {
+        let d = if k < hex.len() {
+            (hex[hex.len() - 1 - k] as char).to_digit(16)?
+        } else {
+            0
+        };
+        v = (v << 4) | d as u128;
+    }
+    let v = (v >> (lsb % 4)) & ((1u128 << width) - 1);
+    Some(v as u64)
+}
