@@ -59,7 +59,11 @@ module tb_cs16;
 
     localparam W_X    = F_IN + 1;
     localparam W_N    = 11;
+    // W_NL only feeds the default of N_LSB: unused when the layout is overridden (glint's
+    // manifests pass every *_LSB explicitly).
+    /* verilator lint_off UNUSEDPARAM */
     localparam W_NL   = (HAS_NL != 0) ? (F_NLIN + 1) : 0;
+    /* verilator lint_on UNUSEDPARAM */
     localparam W_LOBE = F_SQ4 + 1;
     localparam W_OUT  = (HAS_COEF != 0) ? (I_OUT + F_OUT) :
                         (HAS_NL   != 0) ? (F_NL + 1) : (F_SQ4 + 1);
