@@ -1,6 +1,14 @@
 //! `glint check DIR`: regenerate committed vector sets and compare them bit for bit.
 
 use clap::Args;
+use std::io::Write;
+
+/// `println!` that ignores a closed stdout (e.g. `| head`) instead of panicking.
+macro_rules! outln {
+    ($($t:tt)*) => {{
+        let _ = writeln!(std::io::stdout(), $($t)*);
+    }};
+}
 use glint::vectors::check_dir;
 use glint::Result;
 use std::path::PathBuf;
@@ -15,15 +23,15 @@ pub fn run(a: CheckArgs) -> Result<i32> {
     let r = check_dir(&a.dir)?;
     for (path, diffs) in &r.sets {
         if diffs.is_empty() {
-            println!("ok      {}", path.display());
+            outln!("ok      {}", path.display());
         } else {
-            println!("DIFFERS {}", path.display());
+            outln!("DIFFERS {}", path.display());
             for d in diffs {
-                println!("  {d}");
+                outln!("  {d}");
             }
         }
     }
     let bad = r.sets.iter().filter(|s| !s.1.is_empty()).count();
-    println!("{} sets checked, {bad} differ", r.sets.len());
+    outln!("{} sets checked, {bad} differ", r.sets.len());
     Ok(if r.ok() { 0 } else { 1 })
 }

@@ -1,6 +1,14 @@
 //! `glint vectors`: write a golden vector set and its manifest.
 
 use clap::Args;
+use std::io::Write;
+
+/// `println!` that ignores a closed stdout (e.g. `| head`) instead of panicking.
+macro_rules! outln {
+    ($($t:tt)*) => {{
+        let _ = writeln!(std::io::stdout(), $($t)*);
+    }};
+}
 use glint::datapath::Config;
 use glint::vectors::{write_set, Spec, VecFormat};
 use glint::Result;
@@ -46,7 +54,7 @@ pub fn run(a: VectorsArgs) -> Result<i32> {
         .iter()
         .map(|c| format!("{} {}", c.class, c.count))
         .collect();
-    println!(
+    outln!(
         "wrote {} ({} vectors, {} bits, sha256 {}) and {}.json",
         a.out.join(&m.data.file).display(),
         m.count,
@@ -54,6 +62,6 @@ pub fn run(a: VectorsArgs) -> Result<i32> {
         m.data.sha256,
         a.out.join(&m.config.name).display()
     );
-    println!("coverage: {}", classes.join(", "));
+    outln!("coverage: {}", classes.join(", "));
     Ok(0)
 }

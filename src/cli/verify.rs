@@ -1,6 +1,14 @@
 //! `glint verify`: compare a testbench's results with a golden set.
 
 use clap::Args;
+use std::io::Write;
+
+/// `println!` that ignores a closed stdout (e.g. `| head`) instead of panicking.
+macro_rules! outln {
+    ($($t:tt)*) => {{
+        let _ = writeln!(std::io::stdout(), $($t)*);
+    }};
+}
 use glint::vectors::{verify, DutFields};
 use glint::Result;
 use std::path::PathBuf;
@@ -22,14 +30,16 @@ pub fn run(a: VerifyArgs) -> Result<i32> {
     let fields: DutFields = a.fields.parse()?;
     let r = verify(&a.golden, &a.dut, fields)?;
     for l in &r.listed {
-        println!("{l}");
+        outln!("{l}");
     }
     if r.mismatches as usize > r.listed.len() {
-        println!("... and {} more", r.mismatches as usize - r.listed.len());
+        outln!("... and {} more", r.mismatches as usize - r.listed.len());
     }
-    println!(
+    outln!(
         "{} vectors, {} mismatches ({:?} fields)",
-        r.vectors, r.mismatches, r.fields
+        r.vectors,
+        r.mismatches,
+        r.fields
     );
     Ok(if r.mismatches == 0 { 0 } else { 1 })
 }
