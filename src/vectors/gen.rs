@@ -10,8 +10,10 @@ pub(crate) const CHUNK: usize = 1 << 16;
 /// The largest exhaustive set `glint vectors --exhaustive` will write.
 pub const MAX_EXHAUSTIVE: u64 = 1 << 28;
 
-/// Of 8 random vectors, how many are drawn from the lit range (d < 16/n).
+/// Of 8 random vectors, how many are drawn from the lit range (d < 16/n) ...
 const LIT_EIGHTHS: u64 = 7;
+/// ... and how many of those are concentrated towards the peak (d near 0).
+const PEAK_EIGHTHS: u64 = 6;
 
 /// SplitMix64: a small, fixed, portable generator (the bytes of a golden set must not change
 /// when a dependency does).
@@ -147,9 +149,19 @@ impl Plan {
                     let n = N_MIN as u64 + g.below(N_COUNT as u64);
                     let kind = g.below(8);
                     let u = g.next_u64();
-                    let x = if kind < LIT_EIGHTHS {
-                        // lit: n·d < 16 (in real terms), i.e. d ≤ ceil(16·2^F_in / n)
-                        let dmax = ((16u64 << p.f_in).div_ceil(n)).min(one);
+                    // lit: n·d < 16 (in real terms), i.e. d ≤ ceil(16·2^F_in / n)
+                    let dmax = ((16u64 << p.f_in).div_ceil(n)).min(one);
+                    let x = if kind < PEAK_EIGHTHS {
+                        // the product of three 21-bit uniforms in [0, 1): dense near d = 0
+                        // (the peak), so that most lobes are not rounded to 0
+                        let m21 = (1u128 << 21) - 1;
+                        let (a, b, c) = (
+                            u as u128 & m21,
+                            (u >> 21) as u128 & m21,
+                            (u >> 42) as u128 & m21,
+                        );
+                        one - (((dmax as u128 + 1) * (a * b * c)) >> 63) as u64
+                    } else if kind < LIT_EIGHTHS {
                         one - ((u as u128 * (dmax as u128 + 1)) >> 64) as u64
                     } else {
                         ((u as u128 * (one as u128 + 1)) >> 64) as u64

@@ -4,7 +4,8 @@
 //! A set is `NAME.hex` (or `.csv`/`.jsonl`) plus the manifest `NAME.json` (and, for a table
 //! coefficient, the ROM `NAME.coef.hex`). Its content is a pure function of the manifest's
 //! config, count, seed, format and flags: the hard cases of the pipeline first, then seeded
-//! random inputs, 7 in 8 of them drawn from the lit part of the lobe (d = 1 − x < 16/n), or
+//! random inputs, 7 in 8 of them drawn from the lit part of the lobe (d = 1 − x < 16/n; 6 in
+//! 8 concentrated towards the peak so that most lobes are not rounded to 0), or
 //! with `exhaustive` every x code × every n (× every N·L code).
 //!
 //! Outputs come from [`crate::kernel::Kernel::eval`] (taps from [`Pipeline::eval`]); chunks
