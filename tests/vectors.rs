@@ -123,7 +123,7 @@ fn q16_vectors_follow_the_contract() {
         // b = 1 − m or 0, four squarings, then c(n) = A·n + B, saturate to UQ8.16.
         let d = (1u128 << 16) - x;
         let mm = (n * d) >> 4;
-        let mut s = if mm >= 1 << 16 { 0 } else { (1 << 16) - mm };
+        let mut s = (1u128 << 16).saturating_sub(mm); // 0 when m >= 1
         for _ in 0..4 {
             s = (s * s) >> 16;
         }

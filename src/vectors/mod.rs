@@ -402,8 +402,8 @@ fn format_chunk(k: &Kernel, layout: &Layout, spec: &Spec, inp: &gen::Inputs) -> 
     let mut buf = Vec::with_capacity(len * (layout.hex_digits() as usize + 1));
     let mut vals: Vec<(u64, u32)> = vec![(0, 0); cols.len()];
     for i in 0..len {
-        for (j, v) in vals.iter_mut().enumerate() {
-            *v = (cols[j][i], widths[j]);
+        for ((v, col), &w) in vals.iter_mut().zip(&cols).zip(&widths) {
+            *v = (col[i], w);
         }
         match spec.format {
             VecFormat::Readmemh => push_hex_line(&mut buf, &vals),
