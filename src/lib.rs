@@ -1,3 +1,4 @@
+#![warn(missing_docs)]
 //! glint: a bit-accurate model of the division-free cs_16 specular datapath, swept over word
 //! widths and rounding modes, checked against f64 references, and used to emit golden test
 //! vectors for hardware testbenches.
@@ -20,6 +21,7 @@ pub mod format;
 pub mod kernel;
 pub mod paper;
 pub mod reference;
+pub mod scene;
 pub mod vectors;
 
 pub use error::{Error, Result};

@@ -4,9 +4,11 @@
 //!
 //! One file per subcommand: its `clap` arguments and a `run` that calls the library.
 
+mod bench;
 mod check;
 mod eval;
 mod paper;
+mod render;
 mod vectors;
 mod verify;
 
@@ -29,6 +31,10 @@ enum Cmd {
     Eval(eval::EvalArgs),
     /// Reproduce the paper's coefficients, residuals and error figures (paper.json, paper.md).
     Paper(paper::PaperArgs),
+    /// Render a JSON scene three ways (f64 cos^n, f64 cs_16, the pipeline) with an error map.
+    Render(render::RenderArgs),
+    /// Time the batch kernel per fraction width and rounding on this machine.
+    Bench(bench::BenchArgs),
     /// Write golden vectors (hex/csv/jsonl) and their manifest for a config.
     Vectors(vectors::VectorsArgs),
     /// Compare a testbench's results file with a golden set (exit 1 on any mismatch).
@@ -64,6 +70,8 @@ pub fn main() -> i32 {
     let r = match cli.cmd {
         Cmd::Eval(a) => eval::run(a),
         Cmd::Paper(a) => paper::run(a),
+        Cmd::Render(a) => render::run(a),
+        Cmd::Bench(a) => bench::run(a),
         Cmd::Vectors(a) => vectors::run(a),
         Cmd::Verify(a) => verify::run(a),
         Cmd::Check(a) => check::run(a),

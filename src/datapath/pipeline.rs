@@ -22,8 +22,11 @@ use serde::Serialize;
 /// ```
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Requant {
+    /// Fraction bits of the exact input.
     pub from: u32,
+    /// Fraction bits of the output.
     pub to: u32,
+    /// The rounding mode.
     pub round: Round,
     /// Left shift (when `to > from`).
     pub l: u32,
@@ -78,14 +81,23 @@ impl Requant {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum StageKind {
+    /// d = 1 − x.
     Sub,
+    /// m = n·d/16.
     Mul,
+    /// b = max(0, 1 − m).
     Clamp,
+    /// b².
     Sq1,
+    /// b⁴.
     Sq2,
+    /// b⁸.
     Sq3,
+    /// b¹⁶, the lobe.
     Sq4,
+    /// lobe · N·L.
     Nl,
+    /// · c(n).
     Coef,
 }
 
@@ -113,6 +125,7 @@ impl StageKind {
 /// One stage's output format, as the built pipeline has it.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 pub struct StageInfo {
+    /// Which stage.
     pub kind: StageKind,
     /// The output format (unsigned).
     pub format: Format,
@@ -123,9 +136,11 @@ pub struct StageInfo {
 /// One stage's output for one sample.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct Tap {
+    /// Which stage.
     pub kind: StageKind,
     /// Raw bits.
     pub bits: u128,
+    /// The stage's output format.
     pub format: Format,
     /// `bits / 2^frac`.
     pub value: f64,
@@ -134,29 +149,41 @@ pub struct Tap {
 /// A one-sample evaluation: every stage's tap, the lobe (sq4) and the output (last stage).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Trace {
+    /// One tap per existing stage, in order.
     pub taps: Vec<Tap>,
+    /// The lobe (sq4) raw.
     pub lobe: u128,
+    /// The output (last stage) raw.
     pub out: u128,
 }
 
 /// The N·L multiply, resolved.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct NlStage {
+    /// Fraction bits of the N·L input (UQ1.input_frac).
     pub input_frac: u32,
+    /// Fraction bits of the product.
     pub frac: u32,
+    /// Its rounding.
     pub round: Round,
+    /// The resolved requantization of lobe·nl.
     pub rq: Requant,
 }
 
 /// The coefficient multiply, resolved.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct CoefStage {
+    /// The quantized coefficient c(n).
     pub coef: Coefficient,
     /// Fraction bits of the stage's input (sq4 or nl).
     pub pre_frac: u32,
+    /// The output format UQ(int).(frac).
     pub out: Format,
+    /// The product's rounding.
     pub round: Round,
+    /// The product's overflow handling.
     pub overflow: Overflow,
+    /// The resolved requantization of pre·c(n).
     pub rq: Requant,
 }
 
@@ -174,11 +201,17 @@ pub struct CoefStage {
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct Pipeline {
     config: Config,
+    /// Fraction bits of x (UQ1.f_in).
     pub f_in: u32,
+    /// The `mul` stage: n·d from `f_in + 4` to `f_mul` fraction bits.
     pub mul: Requant,
+    /// Fraction bits of m and of the clamp output.
     pub f_mul: u32,
+    /// The four squarings.
     pub sq: [Requant; 4],
+    /// The N·L multiply, for the modified models.
     pub nl: Option<NlStage>,
+    /// The coefficient multiply, when the config has `coef_mul`.
     pub coef: Option<CoefStage>,
 }
 
@@ -385,80 +418,5 @@ impl Pipeline {
             tap(StageKind::Coef, s, c.out);
         }
         Ok(Trace { taps, lobe, out: s })
-    }
-
-    /// Evaluate slices (struct of arrays) through the branch-free [`Requant`] path: the
-    /// lobe into `lobe` and the final output into `out`. Checks every input first; on error
-    /// nothing is written.
-    ///
-    /// ```
-    /// use glint::datapath::{Config, Pipeline};
-    /// let p = Pipeline::new(&Config::preset("q12").unwrap()).unwrap();
-    /// let x: Vec<u64> = (0..=4096).collect();
-    /// let n = vec![256u16; x.len()];
-    /// let (mut lobe, mut out) = (vec![0; x.len()], vec![0; x.len()]);
-    /// p.eval_batch(&x, &n, None, &mut lobe, &mut out).unwrap();
-    /// for i in (0..x.len()).step_by(97) {
-    ///     let t = p.eval(x[i], 256, None).unwrap();
-    ///     assert_eq!((lobe[i] as u128, out[i] as u128), (t.lobe, t.out));
-    /// }
-    /// ```
-    pub fn eval_batch(
-        &self,
-        x: &[u64],
-        n: &[u16],
-        nl: Option<&[u64]>,
-        lobe: &mut [u64],
-        out: &mut [u64],
-    ) -> Result<()> {
-        let len = x.len();
-        if n.len() != len
-            || lobe.len() != len
-            || out.len() != len
-            || nl.is_some_and(|v| v.len() != len)
-        {
-            return Err(Error::Invalid(format!(
-                "eval_batch: slice lengths differ (x {len}, n {}, lobe {}, out {})",
-                n.len(),
-                lobe.len(),
-                out.len()
-            )));
-        }
-        for i in 0..len {
-            self.check_inputs(x[i], n[i] as u32, nl.map(|v| v[i]))?;
-        }
-        for i in 0..len {
-            let (l, o) = self.eval_unchecked(x[i], n[i] as u32, nl.map_or(0, |v| v[i]));
-            lobe[i] = l as u64;
-            out[i] = o as u64;
-        }
-        Ok(())
-    }
-
-    /// One sample through the branch-free path, inputs assumed valid (`nl` ignored when the
-    /// pipeline has no N·L multiply). Returns (lobe, out).
-    #[inline]
-    pub fn eval_unchecked(&self, x: u64, n: u32, nl: u64) -> (u128, u128) {
-        let one_in = 1u128 << self.f_in;
-        let d = one_in - x as u128;
-        let m = self.mul.apply(d * n as u128);
-        let one = 1u128 << self.f_mul;
-        let mut s = one.saturating_sub(m);
-        for r in &self.sq {
-            s = r.apply(s * s);
-        }
-        let lobe = s;
-        if let Some(st) = &self.nl {
-            s = st.rq.apply(s * nl as u128);
-        }
-        if let Some(c) = &self.coef {
-            let y = c.rq.apply(s * c.coef.table[(n - N_MIN) as usize]);
-            let max = c.out.max_raw() as u128;
-            s = match c.overflow {
-                Overflow::Saturate => y.min(max),
-                Overflow::Wrap => y & max,
-            };
-        }
-        (lobe, s)
     }
 }

@@ -8,6 +8,7 @@ use std::path::{Path, PathBuf};
 /// The outcome of checking a directory: per manifest, what differs (empty: identical).
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct CheckReport {
+    /// Each manifest checked and the differences found (one line each).
     pub sets: Vec<(PathBuf, Vec<String>)>,
 }
 

@@ -10,8 +10,11 @@ use std::str::FromStr;
 /// width in bits.
 #[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
 pub struct Field {
+    /// `x`, `n`, `nl`, `lobe`, `out` or `tap_<stage>`.
     pub name: String,
+    /// Bit position of the field's LSB in the packed line.
     pub lsb: u32,
+    /// Width in bits (≤ 64).
     pub width: u32,
 }
 
@@ -35,7 +38,9 @@ pub struct Field {
 /// ```
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct Layout {
+    /// The fields, MSB first.
     pub fields: Vec<Field>,
+    /// The packed width in bits (the sum of the field widths).
     pub width: u32,
 }
 

@@ -23,7 +23,7 @@ pub use verify::{verify, DutFields, VerifyReport};
 
 use crate::datapath::{CoefForm, Config, Pipeline};
 use crate::error::{Error, Result};
-use crate::kernel::Kernel;
+use crate::kernel::{hex, Kernel};
 use gen::{class_names, exhaustive_count, Plan, CHUNK};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -43,6 +43,7 @@ pub struct Spec {
     pub seed: u64,
     /// Add every stage's output as a field.
     pub taps: bool,
+    /// The text format of the data file.
     pub format: VecFormat,
 }
 
@@ -61,14 +62,18 @@ impl Default for Spec {
 /// The number of vectors of one coverage class.
 #[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
 pub struct Coverage {
+    /// The class name (`corner`, `clamp-edge`, `tie-<stage>`, `random-lit`, `random-uniform`, `exhaustive`).
     pub class: String,
+    /// Vectors of the class.
     pub count: u64,
 }
 
 /// A file of the set and its SHA-256 (lowercase hex).
 #[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
 pub struct FileRef {
+    /// The file name, relative to the manifest's directory.
     pub file: String,
+    /// Its SHA-256, lowercase hex.
     pub sha256: String,
 }
 
@@ -76,30 +81,40 @@ pub struct FileRef {
 /// `hdl_ref/run_*.sh`; `COEF_ROM` is relative to the manifest's directory) and the latency.
 #[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
 pub struct Rtl {
+    /// Parameter name → value, ready for `NAME=VALUE`.
     pub params: BTreeMap<String, String>,
+    /// Cycles from an accepted input to its output (6 + has nl + has coef).
     pub latency: u32,
 }
 
 /// The manifest `NAME.json` of a vector set.
 #[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
 pub struct Manifest {
+    /// The glint version that wrote the set.
     pub glint_version: String,
     /// The full normalized datapath config.
     pub config: Config,
+    /// The text format of the data file.
     pub format: VecFormat,
     /// The data file (in the manifest's directory) and its SHA-256.
     pub data: FileRef,
+    /// Number of vectors (lines; the csv header is not counted).
     pub count: u64,
+    /// Seed of the random part.
     pub seed: u64,
+    /// Every input code instead of hard cases + random.
     pub exhaustive: bool,
+    /// Every stage's output is a field.
     pub taps: bool,
     /// Packed width of a vector in bits, and hex digits per `readmemh` line.
     pub width: u32,
+    /// ⌈width / 4⌉.
     pub hex_digits: u32,
-    /// MSB first.
+    /// The fields, MSB first.
     pub fields: Vec<Field>,
     /// In the order the classes appear in the file (hard cases first).
     pub coverage: Vec<Coverage>,
+    /// What `hdl_ref/tb_cs16.v` needs to run the set.
     pub rtl: Rtl,
     /// The coefficient ROM (1009 lines, line i = c(16 + i)) for a table coefficient.
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -400,6 +415,16 @@ fn format_chunk(k: &Kernel, layout: &Layout, spec: &Spec, inp: &gen::Inputs) -> 
     cols.push(out);
     let widths: Vec<u32> = layout.fields.iter().map(|f| f.width).collect();
     let mut buf = Vec::with_capacity(len * (layout.hex_digits() as usize + 1));
+    if spec.format == VecFormat::Readmemh && layout.width <= 128 {
+        // the kernel's packed-word formatter (lines up to 128 bits: every set without taps)
+        let f: Vec<hex::Field> = cols
+            .iter()
+            .zip(&widths)
+            .map(|(c, &w)| hex::Field::new(c, w))
+            .collect();
+        hex::write_hex_lines(&f, &mut buf);
+        return buf;
+    }
     let mut vals: Vec<(u64, u32)> = vec![(0, 0); cols.len()];
     for i in 0..len {
         for ((v, col), &w) in vals.iter_mut().zip(&cols).zip(&widths) {
