@@ -24,5 +24,6 @@ pub mod reference;
 pub mod report;
 pub mod scene;
 pub mod sweep;
+pub mod vectors;
 
 pub use error::{Error, Result};

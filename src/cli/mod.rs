@@ -5,12 +5,15 @@
 //! One file per subcommand: its `clap` arguments and a `run` that calls the library.
 
 mod bench;
+mod check;
 mod eval;
 mod merge;
 mod paper;
 mod render;
 mod report;
 mod sweep;
+mod vectors;
+mod verify;
 
 use clap::{Parser, Subcommand};
 
@@ -41,6 +44,12 @@ enum Cmd {
     Report(report::ReportArgs),
     /// Merge shard outputs of `glint sweep --shard K/N` into one report.
     Merge(merge::MergeArgs),
+    /// Write golden vectors (hex/csv/jsonl) and their manifest for a config.
+    Vectors(vectors::VectorsArgs),
+    /// Compare a testbench's results file with a golden set (exit 1 on any mismatch).
+    Verify(verify::VerifyArgs),
+    /// Regenerate committed vector sets from their manifests and compare (exit 1 if any differ).
+    Check(check::CheckArgs),
 }
 
 /// Run the command line; returns the exit status.
@@ -75,6 +84,9 @@ pub fn main() -> i32 {
         Cmd::Sweep(a) => sweep::run(a),
         Cmd::Report(a) => report::run(a),
         Cmd::Merge(a) => merge::run(a),
+        Cmd::Vectors(a) => vectors::run(a),
+        Cmd::Verify(a) => verify::run(a),
+        Cmd::Check(a) => check::run(a),
     };
     match r {
         Ok(code) => code,
