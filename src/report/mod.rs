@@ -20,9 +20,13 @@ pub const LOOSE_FACTOR: f64 = 4.0;
 /// The worst input, ready to replay.
 #[derive(Debug, Clone, Serialize, PartialEq)]
 pub struct Worst {
+    /// The x code, `0x` hex.
     pub x_bits: String,
+    /// The exponent.
     pub n: u16,
+    /// The N·L code, for the modified models.
     pub nl_bits: Option<String>,
+    /// The signed error there, in output LSBs.
     pub err_lsb: f64,
     /// `glint eval` arguments that replay it (with `--config` the config's JSON).
     pub replay: String,
@@ -47,11 +51,14 @@ pub struct Metrics {
     pub exact_fraction: f64,
     /// Fraction with |error| < 1 LSB.
     pub faithful_fraction: f64,
+    /// Where the largest |error| is.
     pub argmax: Option<Worst>,
 }
 
 impl Metrics {
-    fn new(s: &Stats, frac: u32) -> Metrics {
+    /// `frac`: fraction bits of the compared output; `nl_frac`: of the N·L input (for the
+    /// replay line).
+    fn new(s: &Stats, frac: u32, nl_frac: u32) -> Metrics {
         let lsb = (-(frac as f64)).exp2();
         let c = s.count.max(1) as f64;
         Metrics {
@@ -74,7 +81,7 @@ impl Metrics {
                     a.x,
                     a.nl.map_or(String::new(), |v| format!(
                         " --nl {}",
-                        v as f64 / 2f64.powi(frac as i32)
+                        v as f64 / 2f64.powi(nl_frac as i32)
                     ))
                 ),
             }),
@@ -85,13 +92,16 @@ impl Metrics {
 /// Both references.
 #[derive(Debug, Clone, Serialize, PartialEq)]
 pub struct Pair {
+    /// Against coef_f64 · cs_16.
     pub vs_cs16: Metrics,
+    /// Against coef_f64 · cos^n.
     pub vs_cos_n: Metrics,
 }
 
 /// What making one stage exact (48 fraction bits) does to the worst n's maximum error.
 #[derive(Debug, Clone, Serialize, PartialEq)]
 pub struct Attribution {
+    /// The stage made exact.
     pub stage: String,
     /// max |lobe − cs_16| in lobe LSBs with this stage exact.
     pub lobe_max_lsb: f64,
@@ -99,30 +109,39 @@ pub struct Attribution {
     pub out_max_lsb: f64,
     /// Share of the lobe's max error this stage's rounding accounts for: 1 − exact/baseline.
     pub lobe_share: f64,
+    /// The same for the output.
     pub out_share: f64,
 }
 
 /// Per-stage attribution at the config's worst n.
 #[derive(Debug, Clone, Serialize, PartialEq)]
 pub struct AttributionReport {
+    /// The worst n, where the replay runs.
     pub n: u32,
     /// Codes replayed (all, or a stride plus a window around the worst x).
     pub codes: u64,
+    /// The lobe's max error with every stage as configured, in LSBs.
     pub baseline_lobe_max_lsb: f64,
+    /// The output's, in LSBs.
     pub baseline_out_max_lsb: f64,
+    /// One row per rounding stage.
     pub stages: Vec<Attribution>,
 }
 
 /// Everything reported for one config.
 #[derive(Debug, Clone, Serialize, PartialEq)]
 pub struct ConfigReport {
+    /// The config's name.
     pub name: String,
+    /// The normalized config.
     pub config: Config,
     /// Input fraction bits (the family's width).
     pub width: u32,
     /// The rounding of the rounding stages ("mixed" when they differ).
     pub rounding: String,
+    /// Samples evaluated.
     pub samples: u64,
+    /// Every input code × every n (else stratified sampling plus the hard cases).
     pub exhaustive: bool,
     /// The lobe (sq4) against f64 cs_16 at the same input.
     pub vs_cs16: Metrics,
@@ -132,10 +151,13 @@ pub struct ConfigReport {
     pub output: Pair,
     /// Of the lobe vs cs_16.
     pub faithful_fraction: f64,
+    /// Of the lobe vs cs_16: |error| ≤ ½ LSB.
     pub exact_fraction: f64,
     /// Adjacent code pairs at fixed n where the lobe decreases as x increases.
     pub monotonic_violations: u64,
+    /// The same for the output.
     pub output_monotonic_violations: u64,
+    /// Adjacent pairs checked.
     pub monotonic_pairs: u64,
     /// The analytic bound on |lobe − cs_16| (absolute).
     pub bound: f64,
@@ -149,32 +171,43 @@ pub struct ConfigReport {
     pub ns_per_sample: f64,
     /// Max over n of the grid reflectance of the output (None when there is no coef stage).
     pub max_albedo: Option<f64>,
+    /// The n of the maximum.
     pub max_albedo_n: Option<u32>,
+    /// Min over n of the reflectance.
     pub min_albedo: Option<f64>,
     /// How many n have reflectance above 1.
     pub albedo_over_1: u32,
     /// The reflectance of every n (index n − n_lo); estimated from the strata when sampled.
     pub albedo: Vec<f64>,
+    /// Per-stage error attribution at the worst n.
     pub attribution: Option<AttributionReport>,
 }
 
 /// One row of the energy table: a width/rounding/model with three coefficient sources.
 #[derive(Debug, Clone, Serialize, PartialEq)]
 pub struct EnergyRow {
+    /// Fraction bits at every stage.
     pub width: u32,
+    /// Rounding at every stage.
     pub rounding: String,
+    /// The lobe model.
     pub model: Model,
     /// Max and min over n of the reflectance, per source: paper, exact, safe.
     pub paper: [f64; 2],
+    /// With the exact coefficient.
     pub exact: [f64; 2],
+    /// With the safe coefficient.
     pub safe: [f64; 2],
 }
 
 /// The whole report.
 #[derive(Debug, Clone, Serialize)]
 pub struct Report {
+    /// The crate version that wrote it.
     pub glint_version: String,
+    /// The exponents swept (inclusive).
     pub n_range: [u32; 2],
+    /// One entry per config of the family.
     pub configs: Vec<ConfigReport>,
     /// Paper, exact and safe coefficients side by side (only `glint report` fills it).
     pub energy: Vec<EnergyRow>,
@@ -338,7 +371,8 @@ pub fn build(state: &State, timing: bool) -> crate::Result<Report> {
         let p = Pipeline::new(&run.config)?;
         let a = &run.acc;
         let (lf, of) = (p.lobe_format().frac, p.out_format().frac);
-        let vs_cs16 = Metrics::new(&a.lobe_cs16, lf);
+        let nlf = p.nl.as_ref().map_or(0, |s| s.input_frac);
+        let vs_cs16 = Metrics::new(&a.lobe_cs16, lf, nlf);
         let bound = p.lobe_error_bound();
         let measured = vs_cs16.max_abs;
         let albedo: Vec<f64> = (state.spec.n_lo..=state.spec.n_hi)
@@ -363,10 +397,10 @@ pub fn build(state: &State, timing: bool) -> crate::Result<Report> {
             exhaustive: run.mode == Mode::Exhaustive,
             faithful_fraction: vs_cs16.faithful_fraction,
             exact_fraction: vs_cs16.exact_fraction,
-            vs_cos_n: Metrics::new(&a.lobe_cos_n, lf),
+            vs_cos_n: Metrics::new(&a.lobe_cos_n, lf, nlf),
             output: Pair {
-                vs_cs16: Metrics::new(&a.out_cs16, of),
-                vs_cos_n: Metrics::new(&a.out_cos_n, of),
+                vs_cs16: Metrics::new(&a.out_cs16, of, nlf),
+                vs_cos_n: Metrics::new(&a.out_cos_n, of, nlf),
             },
             vs_cs16,
             monotonic_violations: a.lobe_decreases,
