@@ -284,3 +284,11 @@ fn hard_cases_cover_corners_and_clamp_edges() {
         }
     }
 }
+
+#[test]
+fn safe_coefficient_is_refused_beyond_its_grid_limit() {
+    let c = Config::uniform("s", 24, Round::Trunc, Model::Phong, CoefSource::Safe);
+    let e = Pipeline::new(&c).unwrap_err().to_string();
+    assert!(e.contains("safe") && e.contains("input.frac <= 20"), "{e}");
+    assert!(!e.contains('\n'));
+}

@@ -34,7 +34,12 @@ fn config(hi: u32) -> impl Strategy<Value = Config> {
             1u32..=10,
             prop::sample::select(vec![Overflow::Saturate, Overflow::Wrap]),
         )),
-        prop::sample::select(CoefSource::ALL.to_vec()),
+        // not `safe`: its constants are derived from the whole input grid (see coef.rs)
+        prop::sample::select(vec![
+            CoefSource::Paper,
+            CoefSource::Classical,
+            CoefSource::Exact,
+        ]),
     )
         .prop_map(
             |(model, fin, mul, square, (nli, nlf, nlr), cm, coef)| Config {

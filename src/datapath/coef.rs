@@ -235,7 +235,20 @@ pub fn albedo_of_sum(p: &Pipeline, sum: u128) -> f64 {
 /// the one whose smallest ratio to t(n) is largest; A and B are then rounded down, which
 /// only lowers c(n). The result is exact for the grid, not an estimate: it is checked
 /// against the bit-accurate outputs by the sweep tests.
+/// The widest input for which the `safe` constants are derived (from every lit input code ×
+/// every n: about 66·2^F evaluations of the scalar model).
+pub const SAFE_MAX_INPUT_FRAC: u32 = 20;
+
 fn safe_constants(cfg: &Config, frac: u32) -> Result<(u128, u128)> {
+    if cfg.input.frac > SAFE_MAX_INPUT_FRAC {
+        return Err(Error::config(
+            &cfg.name,
+            format!(
+                "coef \"safe\" needs input.frac <= {SAFE_MAX_INPUT_FRAC} (its constants come from the exhaustive input grid; input.frac is {}); use \"exact\" or \"paper\"",
+                cfg.input.frac
+            ),
+        ));
+    }
     let mut lc = cfg.clone();
     lc.coef_mul = None;
     let lp = Pipeline::new(&lc)?;

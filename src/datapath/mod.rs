@@ -16,7 +16,7 @@ pub mod stage;
 pub use bound::rounding_error;
 pub use coef::{
     albedo_of_sum, coef_f64, energy_weight, CoefForm, Coefficient, ENERGY_WEIGHT_FRAC, N_COUNT,
-    N_MAX, N_MIN,
+    N_MAX, N_MIN, SAFE_MAX_INPUT_FRAC,
 };
 pub use config::{CoefMulSpec, CoefSource, Config, InputSpec, NlSpec, StageSpec, PRESETS};
 pub use explain::{quantize_unit, Bits, Explain, F64Refs, StageOut};
