@@ -10,21 +10,21 @@ pub struct EvalArgs {
     #[arg(long, default_value = "q16")]
     config: String,
     /// The exponent, 16..=1024.
-    #[arg(long, allow_negative_numbers = true)]
+    #[arg(long, allow_hyphen_values = true)]
     n: u32,
     /// The dot product in [0, 1], rounded to the nearest input code (ties to even).
     #[arg(
         long,
         conflicts_with = "x_bits",
         required_unless_present = "x_bits",
-        allow_negative_numbers = true
+        allow_hyphen_values = true
     )]
     x: Option<f64>,
     /// The raw input code (decimal or 0x hex), 0..=2^F_in.
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     x_bits: Option<String>,
     /// N·L in [0, 1] for the modified models, rounded like --x.
-    #[arg(long, allow_negative_numbers = true)]
+    #[arg(long, allow_hyphen_values = true)]
     nl: Option<f64>,
     /// Print JSON instead of a table.
     #[arg(long)]

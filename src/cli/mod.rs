@@ -69,10 +69,24 @@ pub fn main() -> i32 {
                     0
                 };
             }
-            // One line: clap's first line, without its usage block.
+            // One line: clap's first paragraph (the message and, for missing arguments,
+            // their names), without its tips and usage block.
             let text = e.render().to_string();
-            let first = text.lines().next().unwrap_or("invalid arguments");
-            eprintln!("glint: {}", first.trim_start_matches("error: "));
+            let para: Vec<&str> = text
+                .lines()
+                .take_while(|l| !l.trim().is_empty())
+                .map(str::trim)
+                .collect();
+            let line = para.join(" ");
+            let line = line.trim_start_matches("error: ");
+            eprintln!(
+                "glint: {}",
+                if line.is_empty() {
+                    "invalid arguments"
+                } else {
+                    line
+                }
+            );
             return 2;
         }
     };

@@ -19,14 +19,19 @@ pub struct VectorsArgs {
     /// A preset (q8, q12, q16, q24) or the path of a JSON config.
     #[arg(long)]
     config: String,
-    /// Total number of vectors, hard cases included.
-    #[arg(long, default_value_t = 100_000, conflicts_with = "exhaustive")]
+    /// Total number of vectors, hard cases included (at most 2^28).
+    #[arg(
+        long,
+        default_value_t = 100_000,
+        conflicts_with = "exhaustive",
+        allow_hyphen_values = true
+    )]
     count: u64,
     /// Every x code × every n (× every N·L code); refused above 2^28 vectors.
     #[arg(long)]
     exhaustive: bool,
     /// Seed of the random inputs.
-    #[arg(long, default_value_t = 1)]
+    #[arg(long, default_value_t = 1, allow_hyphen_values = true)]
     seed: u64,
     /// Add every stage's output (tap_sub … tap_coef) as a field above x.
     #[arg(long)]

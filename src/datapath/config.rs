@@ -223,6 +223,28 @@ pub struct Config {
     pub coef_mul: Option<CoefMulSpec>,
 }
 
+/// Parse JSON into `T`, naming the field an error is about (`square[2].frac: …`) beside
+/// serde_json's line and column.
+///
+/// ```
+/// let e = glint::datapath::parse_json::<glint::datapath::Config>(
+///     r#"{"name": "t", "model": "phong", "input": {"frac": 3}}"#).unwrap_err();
+/// assert!(e.starts_with("input.frac: ") && e.contains("line 1 column"), "{e}");
+/// ```
+pub fn parse_json<T: serde::de::DeserializeOwned>(text: &str) -> std::result::Result<T, String> {
+    let mut de = serde_json::Deserializer::from_str(text);
+    let v: T = serde_path_to_error::deserialize(&mut de).map_err(|e| {
+        let path = e.path().to_string();
+        if path == "." {
+            e.into_inner().to_string()
+        } else {
+            format!("{path}: {}", e.into_inner())
+        }
+    })?;
+    de.end().map_err(|e| e.to_string())?;
+    Ok(v)
+}
+
 /// The names of the built-in presets.
 pub const PRESETS: [&str; 4] = ["q8", "q12", "q16", "q24"];
 
@@ -289,8 +311,7 @@ impl Config {
     /// Parse a config from JSON text; `origin` names it in errors (a path or "inline").
     /// Unknown keys, bad names and out-of-range widths are errors with line and column.
     pub fn from_json(text: &str, origin: &str) -> Result<Config> {
-        let c: Config =
-            serde_json::from_str(text).map_err(|e| Error::config(origin, e.to_string()))?;
+        let c = parse_json::<Config>(text).map_err(|e| Error::config(origin, e))?;
         c.check(origin)?;
         Ok(c)
     }

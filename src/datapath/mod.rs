@@ -18,7 +18,9 @@ pub use coef::{
     albedo_of_sum, coef_f64, energy_weight, CoefForm, Coefficient, ENERGY_WEIGHT_FRAC, N_COUNT,
     N_MAX, N_MIN, SAFE_MAX_INPUT_FRAC,
 };
-pub use config::{CoefMulSpec, CoefSource, Config, InputSpec, NlSpec, StageSpec, PRESETS};
+pub use config::{
+    parse_json, CoefMulSpec, CoefSource, Config, InputSpec, NlSpec, StageSpec, PRESETS,
+};
 pub use explain::{quantize_unit, Bits, Explain, F64Refs, StageOut};
 pub use hard::{square_tie_operands, tie_operands, HardCase, HardClass, TIE_NS};
 pub use pipeline::{CoefStage, NlStage, Pipeline, Requant, StageInfo, StageKind, Tap, Trace};

@@ -7,7 +7,7 @@ use crate::datapath::{HardCase, Pipeline, N_COUNT, N_MIN};
 /// Vectors per generation chunk.
 pub(crate) const CHUNK: usize = 1 << 16;
 
-/// The largest exhaustive set `glint vectors --exhaustive` will write.
+/// The largest set `glint vectors` will write (`--exhaustive` or `--count`).
 pub const MAX_EXHAUSTIVE: u64 = 1 << 28;
 
 /// Of 8 random vectors, how many are drawn from the lit range (d < 16/n) ...

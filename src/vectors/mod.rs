@@ -290,6 +290,12 @@ pub fn generate(
         }
         (Plan::Exhaustive, c)
     } else {
+        if spec.count > MAX_EXHAUSTIVE {
+            return Err(Error::Invalid(format!(
+                "--count {} is more than the limit of {MAX_EXHAUSTIVE} (2^28) vectors per set; split it into several sets with different --seed",
+                spec.count
+            )));
+        }
         let hard = p.hard_cases();
         if spec.count < hard.len() as u64 {
             return Err(Error::Invalid(format!(
