@@ -122,6 +122,18 @@ fn malformed_scenes_give_one_line_with_position_and_write_nothing() {
             good.replace("\"ks\": [1, 1, 1]", "\"ks\": [1, -0.5, 1]"),
             "colour",
         ),
+        // Found after parsing: still with the position of the offending text.
+        (
+            good.replace("\"material\": \"p\"", "\"material\": \"nope\""),
+            "unknown material 'nope'",
+        ),
+        (
+            with(
+                r#", {"name": "p", "model": "blinn-phong", "n": 64, "ks": [1, 1, 1]}"#,
+                "",
+            ),
+            "defined twice",
+        ),
     ];
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("out");

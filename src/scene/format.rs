@@ -328,6 +328,8 @@ pub fn config_for(base: &Config, m: &Material) -> Config {
 
 impl Scene {
     /// Parse scene JSON. `origin` names it in errors; config file paths are relative to `base`.
+    /// Errors found after parsing (a duplicate or unknown material, a degenerate camera) carry
+    /// the line and column of the offending text too.
     /// `override_config` (the `--config` option) replaces every material's config.
     pub fn from_json(
         text: &str,
@@ -340,12 +342,19 @@ impl Scene {
         let bad = |msg: String| Error::Invalid(format!("scene {origin}: {msg}"));
         let c = &file.camera;
         if c.position == c.target {
-            return Err(bad("camera position and target are the same point".into()));
+            return Err(bad(format!(
+                "camera position and target are the same point{}",
+                locate(text, "\"target\"", 0)
+            )));
         }
         let names: Vec<&str> = file.materials.iter().map(|m| m.name.as_str()).collect();
         for (i, n) in names.iter().enumerate() {
             if names[..i].contains(n) {
-                return Err(bad(format!("material name '{n}' is defined twice")));
+                let quoted = format!("\"{n}\"");
+                return Err(bad(format!(
+                    "material name '{n}' is defined twice{}",
+                    locate(text, &quoted, 1)
+                )));
             }
         }
         let object_material = file
@@ -357,10 +366,12 @@ impl Scene {
                     .iter()
                     .position(|n| *n == o.material())
                     .ok_or_else(|| {
+                        let quoted = format!("\"{}\"", o.material());
                         bad(format!(
-                            "object {i} refers to unknown material '{}' (defined: {})",
+                            "object {i} refers to unknown material '{}' (defined: {}){}",
                             o.material(),
-                            names.join(", ")
+                            names.join(", "),
+                            locate(text, &quoted, 0)
                         ))
                     })
             })
@@ -395,4 +406,16 @@ impl Scene {
         let base = path.parent().unwrap_or(Path::new("."));
         Scene::from_json(&text, &path.display().to_string(), base, override_config)
     }
+}
+
+/// " at line L column C" of the `nth` (0-based) occurrence of `needle` in `text` (1-based,
+/// as serde_json reports positions), or "" when it does not occur.
+fn locate(text: &str, needle: &str, nth: usize) -> String {
+    let Some((pos, _)) = text.match_indices(needle).nth(nth) else {
+        return String::new();
+    };
+    let before = &text[..pos];
+    let line = before.matches('\n').count() + 1;
+    let col = before.len() - before.rfind('\n').map_or(0, |i| i + 1) + 1;
+    format!(" at line {line} column {col}")
 }
