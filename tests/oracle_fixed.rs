@@ -90,6 +90,21 @@ macro_rules! oracle_suite {
                 (lobe.to_bits(), out)
             }
 
+            /// c(n) of the paper's linear form, from the paper's printed constants (not from
+            /// glint): `fixed`'s `from_num` rounds the constants to nearest, ties to even, and
+            /// `checked_mul_int` forms A·n + B exactly.
+            fn paper_coef(model: Model, n: u32) -> u64 {
+                let (a, b, scale) = match model {
+                    Model::Phong => (1.063, 0.0, 2.0),
+                    Model::BlinnPhong => (1.068, 0.96, 8.0),
+                    _ => unreachable!(),
+                };
+                let pi = std::f64::consts::PI;
+                let fa = FixedU64::<$F>::from_num(a / (scale * pi));
+                let fb = FixedU64::<$F>::from_num(b / (scale * pi));
+                (fa.checked_mul_int(n as u64).unwrap() + fb).to_bits()
+            }
+
             fn config(mode: Round, ovf: Overflow, model: Model) -> Config {
                 let mut c = Config::uniform("oracle", F, mode, model, CoefSource::Paper);
                 c.nl = None;
@@ -114,7 +129,8 @@ macro_rules! oracle_suite {
                     let ovf = if wrap { Overflow::Wrap } else { Overflow::Saturate };
                     let model = if blinn { Model::BlinnPhong } else { Model::Phong };
                     let p = Pipeline::new(&config(mode, ovf, model)).unwrap();
-                    let c = p.coef.as_ref().unwrap().coef.raw(n) as u64;
+                    let c = paper_coef(model, n);
+                    prop_assert_eq!(p.coef.as_ref().unwrap().coef.raw(n), c as u128);
                     let (lobe, out) = chain(x, n, mode, c, ovf);
                     let t = p.eval(x as u64, n, None).unwrap();
                     prop_assert_eq!(t.lobe, lobe as u128);
@@ -185,7 +201,7 @@ macro_rules! oracle_suite {
                                 if dd <= one { cases.push(one - dd); }
                             }
                             for &x in &cases {
-                                let c = p.coef.as_ref().unwrap().coef.raw(n) as u64;
+                                let c = paper_coef(Model::Phong, n);
                                 let (lobe, out) = chain(x, n, mode, c, ovf);
                                 let t = p.eval(x as u64, n, None).unwrap();
                                 assert_eq!((t.lobe, t.out), (lobe as u128, out as u128),
