@@ -51,8 +51,17 @@ pub struct HardCase {
     pub class: HardClass,
 }
 
-/// The exponents the tie search uses (the corners, powers of two and odd values in between).
-pub const TIE_NS: [u32; 12] = [16, 17, 24, 64, 100, 127, 255, 256, 511, 768, 1023, 1024];
+/// The exponents the tie search uses (the corners, powers of two, odd values and a spread
+/// in between).
+pub const TIE_NS: [u32; 24] = [
+    16, 17, 24, 31, 48, 64, 81, 100, 127, 160, 200, 255, 256, 320, 400, 511, 512, 640, 768, 850,
+    960, 1000, 1023, 1024,
+];
+
+/// Tie targets tried per stage and exponent (each costs one bisection over x).
+const TIE_TRIES: usize = 24;
+/// Ties kept per stage and exponent.
+const TIE_HITS: usize = 4;
 
 /// `a^-1 mod 2^k` for odd `a` (Newton iteration).
 fn inv_mod_pow2(a: u128, k: u32) -> u128 {
@@ -70,7 +79,7 @@ fn inv_mod_pow2(a: u128, k: u32) -> u128 {
 /// The operands `v` in `1..=limit` for which `v · c` has its lowest `s` bits equal to exactly
 /// one half (`2^(s−1)`): with `c = 2^t·c'` (c' odd) they are
 /// `v ≡ 2^(s−1−t) · c'^−1 (mod 2^(s−t))`, and none when `t ≥ s`. Returns up to `count` of
-/// them, the largest first (the lit end of the lobe).
+/// them, spread over the range from the largest (the lit end of the lobe) down.
 ///
 /// ```
 /// use glint::datapath::tie_operands;
@@ -93,10 +102,16 @@ pub fn tie_operands(c: u128, s: u32, limit: u128, count: usize) -> Vec<u128> {
     if v0 > limit {
         return vec![];
     }
-    let top = v0 + (limit - v0) / modulus * modulus;
-    (0..count as u128)
-        .map_while(|k| top.checked_sub(k * modulus).filter(|&v| v >= v0.max(1)))
-        .collect()
+    // the solutions are v0 + j·modulus, j = 0..=jmax; pick `count` of them spread from the
+    // top of the range down to the bottom
+    let jmax = (limit - v0) / modulus;
+    let count = (count as u128).min(jmax + 1);
+    let mut v: Vec<u128> = (0..count)
+        .map(|i| v0 + (jmax - i * jmax / count.max(1)) * modulus)
+        .filter(|&v| v >= 1)
+        .collect();
+    v.dedup();
+    v
 }
 
 /// The values `v` in `1..=limit` whose square has its lowest `s` bits equal to one half:
@@ -209,7 +224,7 @@ impl Pipeline {
                     StageKind::Sq1 | StageKind::Sq2 | StageKind::Sq3 | StageKind::Sq4 => {
                         let r = self.sq[k - 3];
                         let limit = 1u128 << stages[k - 1].format.frac;
-                        let t = square_tie_operands(r.s, limit, 4);
+                        let t = square_tie_operands(r.s, limit, TIE_TRIES);
                         (st.kind, t.into_iter().map(|v| (v, nl_one)).collect())
                     }
                     StageKind::Nl => {
@@ -227,18 +242,24 @@ impl Pipeline {
                     StageKind::Coef => {
                         let c = self.coef.as_ref().unwrap();
                         let limit = 1u128 << stages[k - 1].format.frac;
-                        let t = tie_operands(c.coef.raw(n), c.rq.s, limit, 4);
+                        let t = tie_operands(c.coef.raw(n), c.rq.s, limit, TIE_TRIES);
                         (st.kind, t.into_iter().map(|v| (v, nl_one)).collect())
                     }
                     _ => continue,
                 };
+                let mut hits = 0;
                 for (v, nl) in targets {
+                    if hits == TIE_HITS {
+                        break;
+                    }
                     if kind == StageKind::Nl {
                         push(v as u64, n, nl, HardClass::Tie(kind));
+                        hits += 1;
                     } else if let Some(x) = self.bisect_x(n, nl, k - 1, v) {
                         // the smallest x reaching v; it is a tie only if v is hit exactly
                         if self.tap_at(x, n, nl, k - 1) == v {
                             push(x, n, nl, HardClass::Tie(kind));
+                            hits += 1;
                         }
                     }
                 }
