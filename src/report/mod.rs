@@ -113,7 +113,7 @@ pub struct Attribution {
     pub out_share: f64,
 }
 
-/// Per-stage attribution at the config's worst n.
+/// Per-stage attribution at the n of the lobe's worst error.
 #[derive(Debug, Clone, Serialize, PartialEq)]
 pub struct AttributionReport {
     /// The worst n, where the replay runs.
@@ -387,7 +387,8 @@ pub fn build(state: &State, timing: bool) -> crate::Result<Report> {
             }
             amin = amin.min(v);
         }
-        let worst = a.out_cs16.argmax.or(a.lobe_cs16.argmax);
+        // attribute at the lobe's worst input: the lobe's max error is the report's headline
+        let worst = a.lobe_cs16.argmax.or(a.out_cs16.argmax);
         configs.push(ConfigReport {
             name: run.config.name.clone(),
             config: run.config.clone(),
@@ -593,7 +594,8 @@ impl Report {
         }
         let _ = writeln!(
             s,
-            "\n## Per-stage error attribution\n\nAt each config's worst n, the max error with one \
+            "\n## Per-stage error attribution\n\nAt each config's worst n for the lobe (the n of the \
+             headline max error), the max error over x with one \
              stage made exact (48 fraction bits); share = 1 − (max with that stage exact) / \
              (max as built): how much of the max error that stage's rounding accounts for.\n"
         );
