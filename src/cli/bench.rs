@@ -29,6 +29,38 @@ pub struct BenchArgs {
     /// Also measure time against sample count (16-bit, trunc, 1 thread).
     #[arg(long)]
     scaling: bool,
+    /// Also time the full-metric sweep (`glint::sweep::run_config`, every statistic of the
+    /// report) of the exhaustive 16-bit config on 1 and 2 threads, and its time against
+    /// sample count (exhaustive widths 8..=20, 2 threads).
+    #[arg(long)]
+    full_sweep: bool,
+    /// Also time the full-metric exhaustive 24-bit sweep over all n (1.7·10¹⁰ samples, some
+    /// seconds) on 2 threads.
+    #[arg(long)]
+    sweep24: bool,
+}
+
+/// Seconds of one full-metric exhaustive sweep of the uniform `f`-bit config on `threads`.
+fn full_sweep(f: u32, round: Round, threads: usize) -> Result<(f64, u64)> {
+    use glint::sweep::{run_config, Mode, Shard, Spec};
+    let cfg = Config::uniform(
+        &format!("q{f}"),
+        f,
+        round,
+        Model::Phong,
+        glint::datapath::CoefSource::Paper,
+    );
+    let spec = Spec {
+        mode: Some(Mode::Exhaustive),
+        ..Spec::default()
+    };
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .map_err(|e| Error::Invalid(format!("thread pool: {e}")))?;
+    let t = Instant::now();
+    let r = pool.install(|| run_config(&cfg, &spec, Shard::ALL, &|_| {}))?;
+    Ok((t.elapsed().as_secs_f64(), r.acc.lobe_cs16.count))
 }
 
 /// A deterministic generator (splitmix64), so every run measures the same inputs.
@@ -256,6 +288,48 @@ pub fn run(a: BenchArgs) -> Result<i32> {
                 );
             }
         }
+    }
+    if a.full_sweep {
+        println!();
+        for round in [Round::Trunc, Round::HalfEven] {
+            for t in [1, 2] {
+                let best = (0..5)
+                    .map(|_| full_sweep(16, round, t).map(|r| r.0))
+                    .collect::<Result<Vec<_>>>()?
+                    .into_iter()
+                    .fold(f64::INFINITY, f64::min);
+                println!(
+                    "exhaustive 16-bit full-metric sweep, {}: {t} thread(s) {:.1} ms (66.1 M samples, best of 5)",
+                    round.name(),
+                    best * 1e3
+                );
+            }
+        }
+        println!();
+        println!("| width | samples | ms (2 threads, trunc, best of 3) | ns/sample |");
+        println!("|---:|---:|---:|---:|");
+        for f in [8, 10, 12, 14, 16, 18, 20] {
+            let mut best = (f64::INFINITY, 0);
+            for _ in 0..3 {
+                let r = full_sweep(f, Round::Trunc, 2)?;
+                if r.0 < best.0 {
+                    best = r;
+                }
+            }
+            println!(
+                "| {f} | {} | {:.1} | {:.3} |",
+                best.1,
+                best.0 * 1e3,
+                best.0 * 1e9 / best.1 as f64
+            );
+        }
+    }
+    if a.sweep24 {
+        let (s, c) = full_sweep(24, Round::Trunc, 2)?;
+        println!(
+            "exhaustive 24-bit full-metric sweep, trunc: 2 threads {s:.2} s ({c} samples, {:.3} ns/sample)",
+            s * 1e9 / c as f64
+        );
     }
     Ok(0)
 }

@@ -17,10 +17,12 @@
 //!   of [`crate::datapath::Requant`]; which stages exist (N·L, coefficient, its form) is a
 //!   const generic, fixed per call.
 //!
-//! [`hex`] formats vectors as hex lines fast.
+//! [`hex`] formats vectors as hex lines fast; [`stats`] reduces a sweep row (errors against
+//! the f64 references, monotonicity, energy) with the same per-ISA compilation.
 
 pub mod hex;
 mod narrow;
+pub mod stats;
 mod wide;
 
 use crate::datapath::Pipeline;
@@ -396,6 +398,38 @@ impl Kernel {
         );
         let (k, e) = (self.lobe_k.as_ref().unwrap(), self.eval_k.as_ref().unwrap());
         self.narrow_eval(k, e, x, n, nl.unwrap_or(&[]), lobe, out);
+    }
+
+    /// Reduce one sweep row (see [`stats::Row`]) on this kernel's ISA: the four error
+    /// accumulators, the monotonicity counts and the energy sum, added to `res`. Bit-identical
+    /// to a scalar loop over [`stats::errors`].
+    ///
+    /// ```
+    /// use glint::{datapath::{Config, Pipeline}, kernel::{stats::{Row, RowSums}, Kernel}};
+    /// let k = Kernel::new(&Pipeline::new(&Config::preset("q8").unwrap()).unwrap());
+    /// let (lobe, out) = ([255u32, 256], [255u32, 256]);
+    /// let (d, cpow) = ([1.0 / 256.0, 0.0], [(255.0f64 / 256.0).powi(16), 1.0]);
+    /// let r = Row { lobe: &lobe, out: &out, first: 0, d: &d, cpow: &cpow, hw_lo: &[0, 0],
+    ///     hw_hi: &[2, 1], a: 1.0, c: 1.0, lobe_scale: 256.0, out_scale: 256.0 };
+    /// let mut s = RowSums::default();
+    /// k.row_sums(&r, &mut s);
+    /// assert_eq!(s.err[0].faithful, 2);
+    /// assert_eq!(s.albedo, (255u128 * 2 + 256) << 32);
+    /// ```
+    pub fn row_sums<O: stats::Sample>(&self, r: &stats::Row<O>, res: &mut stats::RowSums) {
+        stats::run(self.isa, r, res)
+    }
+
+    /// Σ `out_i · (hw_hi_i · 2^32 + hw_lo_i)` exactly (an energy sum, see [`stats::Row`]), on
+    /// this kernel's ISA. Requires out < 2^48, hw_hi < 2^16 and equal lengths.
+    ///
+    /// ```
+    /// use glint::{datapath::{Config, Pipeline}, kernel::Kernel};
+    /// let k = Kernel::new(&Pipeline::new(&Config::preset("q8").unwrap()).unwrap());
+    /// assert_eq!(k.energy_sum(&[3u32, 5], &[7, 0], &[0, 1]), 21 + (5u128 << 32));
+    /// ```
+    pub fn energy_sum<O: stats::Sample>(&self, out: &[O], hw_lo: &[u32], hw_hi: &[u32]) -> u128 {
+        stats::run_energy(self.isa, out, hw_lo, hw_hi)
     }
 
     #[allow(clippy::too_many_arguments)]

@@ -54,6 +54,10 @@ pub const BLOCK: u64 = 4096;
 pub const N_GROUP: u32 = 64;
 /// Exhaustive is the default when codes × exponents is at most this.
 pub const EXHAUSTIVE_LIMIT: u64 = 1 << 30;
+/// A sampled sweep computes its energy sums exactly over the lit input grid (every code from
+/// [`Pipeline::first_lit`] up, every n) when that grid has at most this many samples (q24
+/// over all n: about 1.1·10⁹); otherwise they are estimated from the strata.
+pub const EXACT_ENERGY_LIMIT: u64 = 1 << 31;
 /// Default sample count of a sampled sweep (per config).
 pub const DEFAULT_SAMPLES: u64 = 1 << 24;
 /// Default seed.
@@ -394,6 +398,9 @@ enum Chunk {
     Strata { n: u32 },
     /// The hard cases.
     Hard,
+    /// Sampled mode with exact energy: the output's energy sum over the lit codes of
+    /// `lo..hi`, every n.
+    Energy { lo: u64, hi: u64 },
 }
 
 /// Everything a chunk needs, resolved once per config.
@@ -409,6 +416,11 @@ struct Ctx {
     out_scale: f64,
     nl_one: Option<u64>,
     model: crate::reference::Model,
+    /// First lit code per n (index n − 16; sampled mode with exact energy only).
+    lit: Vec<u64>,
+    /// Whether the energy sums are exact (exhaustive, or sampled with the lit grid small
+    /// enough: [`EXACT_ENERGY_LIMIT`]).
+    energy_exact: bool,
 }
 
 impl Ctx {
@@ -431,7 +443,28 @@ impl Ctx {
             out_scale: (p.out_format().frac as f64).exp2(),
             nl_one: p.nl.as_ref().map(|s| 1u64 << s.input_frac),
             model: cfg.model,
+            lit: vec![],
+            energy_exact: true,
         }
+        .with_energy_plan()
+    }
+
+    /// Decide whether a sampled sweep computes its energy exactly over the lit grid.
+    fn with_energy_plan(mut self) -> Ctx {
+        if let Mode::Sampled { .. } = self.mode {
+            self.lit = (N_MIN..=N_MAX)
+                .map(|n| {
+                    if (self.spec.n_lo..=self.spec.n_hi).contains(&n) {
+                        self.p.first_lit(n)
+                    } else {
+                        self.one + 1
+                    }
+                })
+                .collect();
+            let total: u64 = self.lit.iter().map(|&l| self.one + 1 - l).sum();
+            self.energy_exact = total <= EXACT_ENERGY_LIMIT;
+        }
+        self
     }
 
     fn chunks(&self) -> Vec<Chunk> {
@@ -454,22 +487,101 @@ impl Ctx {
                 }
                 v
             }
-            Mode::Sampled { .. } => (self.spec.n_lo..=self.spec.n_hi)
-                .map(|n| Chunk::Strata { n })
-                .chain(std::iter::once(Chunk::Hard))
-                .collect(),
+            Mode::Sampled { .. } => {
+                let mut v: Vec<Chunk> = (self.spec.n_lo..=self.spec.n_hi)
+                    .map(|n| Chunk::Strata { n })
+                    .chain(std::iter::once(Chunk::Hard))
+                    .collect();
+                if self.energy_exact {
+                    let codes = self.one + 1;
+                    let lo = *self.lit.iter().min().unwrap_or(&codes);
+                    let mut b = lo / BLOCK;
+                    while b * BLOCK < codes {
+                        v.push(Chunk::Energy {
+                            lo: b * BLOCK,
+                            hi: ((b + 1) * BLOCK).min(codes),
+                        });
+                        b += 1;
+                    }
+                }
+                v
+            }
         }
     }
 }
 
-/// `b^16` by four squarings of `max(b, 0)`.
-#[inline(always)]
-fn pow16(b: f64) -> f64 {
-    let mut s = b.max(0.0);
-    s *= s;
-    s *= s;
-    s *= s;
-    s * s
+use crate::kernel::stats::{errors, pow16, ErrRow, Row, RowSums, Sample, EXACT_BELOW};
+
+/// Kernel storage for exhaustive blocks: u32 when every value fits, else u64.
+trait Buf: Sample + Default {
+    fn from_u64(v: u64) -> Self;
+    fn eval(k: &Kernel, x: &[Self], n: &[u16], nl: Option<&[Self]>, l: &mut [Self], o: &mut [Self]);
+}
+
+impl Buf for u32 {
+    fn from_u64(v: u64) -> u32 {
+        v as u32
+    }
+    fn eval(k: &Kernel, x: &[u32], n: &[u16], nl: Option<&[u32]>, l: &mut [u32], o: &mut [u32]) {
+        k.eval_u32(x, n, nl, l, o)
+    }
+}
+
+impl Buf for u64 {
+    fn from_u64(v: u64) -> u64 {
+        v
+    }
+    fn eval(k: &Kernel, x: &[u64], n: &[u16], nl: Option<&[u64]>, l: &mut [u64], o: &mut [u64]) {
+        k.eval(x, n, nl, l, o)
+    }
+}
+
+/// Energy weight × half-cells of code `x`, split at 32 bits.
+fn hw_split(model: crate::reference::Model, x: u64, one: u64, f_in: u32) -> (u32, u32) {
+    let h = if x == 0 || x == one { 1 } else { 2 };
+    let hw = energy_weight(model, x, f_in) * h;
+    (hw as u32, (hw >> 32) as u32)
+}
+
+/// Merge one row's fast accumulators into `st` (count `cnt`); the argmax is searched in the
+/// row only when the row's maximum can replace the running one.
+fn merge_row<O: Sample>(
+    st: &mut Stats,
+    er: &ErrRow,
+    k: usize,
+    row: &Row<O>,
+    x0: u64,
+    n: u16,
+    nl: Option<u64>,
+) {
+    st.count += (row.lobe.len() - row.first) as u64;
+    st.exact += er.exact;
+    st.faithful += er.faithful;
+    st.sum += er.sum as i128;
+    st.sumsq += er.sumsq as u128;
+    let m = er.max_abs();
+    let better = match st.argmax {
+        None => true,
+        Some(am) => m > st.max_lsb || (m == st.max_lsb && am.n > n),
+    };
+    if better && row.first < row.lobe.len() {
+        let i = (row.first..row.lobe.len())
+            .find(|&i| errors(row, i)[k].abs().to_bits() == er.max_bits)
+            .expect("the row maximum is one of its errors");
+        let cand = ArgMax {
+            x: x0 + i as u64,
+            n,
+            nl,
+            err_lsb: errors(row, i)[k],
+        };
+        if st
+            .argmax
+            .is_none_or(|am| m > st.max_lsb || cand.key() < am.key())
+        {
+            st.max_lsb = m;
+            st.argmax = Some(cand);
+        }
+    }
 }
 
 fn splitmix(state: &mut u64) -> u64 {
@@ -507,6 +619,106 @@ impl Batch {
 }
 
 impl Ctx {
+    /// An exhaustive chunk: codes `lo..hi` (plus `lo − 1` for the monotonicity pair) × n in
+    /// `n_lo..=n_hi`, one kernel call and one vectorized row reduction per n.
+    fn block<O: Buf>(&self, acc: &mut Acc, lo: u64, hi: u64, n_lo: u32, n_hi: u32) {
+        let inv = 1.0 / self.one as f64;
+        // index 0 is the previous code (lo − 1) when lo > 0
+        let start = lo.saturating_sub(1);
+        let len = (hi - start) as usize;
+        let first = (lo - start) as usize;
+        let x: Vec<O> = (start..hi).map(O::from_u64).collect();
+        let xf: Vec<f64> = (start..hi).map(|x| x as f64 * inv).collect();
+        let d: Vec<f64> = xf.iter().map(|&x| 1.0 - x).collect();
+        let (hw_lo, hw_hi): (Vec<u32>, Vec<u32>) = (start..hi)
+            .map(|x| hw_split(self.model, x, self.one, self.p.f_in))
+            .unzip();
+        let n0 = n_lo as f64;
+        let mut cpow: Vec<f64> = xf
+            .iter()
+            .map(|&x| if x > 0.0 { (n0 * x.ln()).exp() } else { 0.0 })
+            .collect();
+        let nl = vec![O::from_u64(self.nl_one.unwrap_or(0)); len];
+        let nl = self.nl_one.is_some().then_some(&nl[..]);
+        let mut nb = vec![0u16; len];
+        let (mut lobe, mut out) = (vec![O::default(); len], vec![O::default(); len]);
+        for n in n_lo..=n_hi {
+            nb.fill(n as u16);
+            O::eval(&self.k, &x, &nb, nl, &mut lobe, &mut out);
+            let row = Row {
+                lobe: &lobe,
+                out: &out,
+                first,
+                d: &d,
+                cpow: &cpow,
+                hw_lo: &hw_lo,
+                hw_hi: &hw_hi,
+                a: n as f64 / 16.0,
+                c: self.coef[(n - N_MIN) as usize] * 1.0,
+                lobe_scale: self.lobe_scale,
+                out_scale: self.out_scale,
+            };
+            let mut rs = RowSums::default();
+            self.k.row_sums(&row, &mut rs);
+            let n16 = n as u16;
+            let stats = [
+                &mut acc.lobe_cs16,
+                &mut acc.lobe_cos_n,
+                &mut acc.out_cs16,
+                &mut acc.out_cos_n,
+            ];
+            for (k, st) in stats.into_iter().enumerate() {
+                if rs.err[k].max_abs() < EXACT_BELOW {
+                    merge_row(st, &rs.err[k], k, &row, start, n16, self.nl_one);
+                } else {
+                    // errors too large for the fast sums: the exact scalar definition
+                    for i in first..len {
+                        st.add(errors(&row, i)[k], start + i as u64, n16, self.nl_one);
+                    }
+                }
+            }
+            acc.albedo_sum[(n - N_MIN) as usize] += rs.albedo;
+            acc.lobe_decreases += rs.lobe_dec;
+            acc.out_decreases += rs.out_dec;
+            acc.pairs += (len - 1) as u64;
+            for (c, &x) in cpow.iter_mut().zip(&xf) {
+                *c *= x;
+            }
+        }
+    }
+
+    /// An exact-energy chunk of a sampled sweep: Σ out · w · half-cells over the lit codes of
+    /// `lo..hi`, for every n of the spec.
+    fn energy<O: Buf>(&self, acc: &mut Acc, lo: u64, hi: u64) {
+        let len = (hi - lo) as usize;
+        let x: Vec<O> = (lo..hi).map(O::from_u64).collect();
+        let (hw_lo, hw_hi): (Vec<u32>, Vec<u32>) = (lo..hi)
+            .map(|x| hw_split(self.model, x, self.one, self.p.f_in))
+            .unzip();
+        let nl = vec![O::from_u64(self.nl_one.unwrap_or(0)); len];
+        let mut nb = vec![0u16; len];
+        let (mut lobe, mut out) = (vec![O::default(); len], vec![O::default(); len]);
+        for n in self.spec.n_lo..=self.spec.n_hi {
+            let lit = self.lit[(n - N_MIN) as usize];
+            if lit >= hi {
+                continue;
+            }
+            let s = (lit.max(lo) - lo) as usize;
+            nb[s..].fill(n as u16);
+            let nl = self.nl_one.is_some().then_some(&nl[s..]);
+            O::eval(
+                &self.k,
+                &x[s..],
+                &nb[s..],
+                nl,
+                &mut lobe[s..],
+                &mut out[s..],
+            );
+            acc.albedo_sum[(n - N_MIN) as usize] +=
+                self.k.energy_sum(&out[s..], &hw_lo[s..], &hw_hi[s..]);
+        }
+    }
+
     /// Add one sample to `acc` given its evaluated lobe and output.
     #[inline(always)]
     #[allow(clippy::too_many_arguments)]
@@ -539,58 +751,17 @@ impl Ctx {
         let inv = 1.0 / self.one as f64;
         match chunk {
             Chunk::Block { lo, hi, n_lo, n_hi } => {
-                // index 0 is the previous code (lo − 1) when lo > 0
-                let start = lo.saturating_sub(1);
-                let len = (hi - start) as usize;
-                let first = (lo - start) as usize;
-                let mut b = Batch::new(len, self.nl_one);
-                for (i, x) in b.x.iter_mut().enumerate() {
-                    *x = start + i as u64;
+                if self.k.eval_fits_u32() {
+                    self.block::<u32>(&mut acc, lo, hi, n_lo, n_hi)
+                } else {
+                    self.block::<u64>(&mut acc, lo, hi, n_lo, n_hi)
                 }
-                let xf: Vec<f64> = b.x.iter().map(|&x| x as f64 * inv).collect();
-                let d: Vec<f64> = xf.iter().map(|&x| 1.0 - x).collect();
-                let w: Vec<u128> =
-                    b.x.iter()
-                        .map(|&x| energy_weight(self.model, x, self.p.f_in) as u128)
-                        .collect();
-                let cells: Vec<u128> =
-                    b.x.iter()
-                        .map(|&x| if x == 0 || x == self.one { 1 } else { 2 })
-                        .collect();
-                let n0 = n_lo as f64;
-                let mut cpow: Vec<f64> = xf
-                    .iter()
-                    .map(|&x| if x > 0.0 { (n0 * x.ln()).exp() } else { 0.0 })
-                    .collect();
-                for n in n_lo..=n_hi {
-                    b.n.fill(n as u16);
-                    b.run(&self.k, has_nl);
-                    let a = n as f64 / 16.0;
-                    let mut asum: u128 = 0;
-                    for i in first..len {
-                        let cs = pow16(1.0 - a * d[i]);
-                        self.record(
-                            &mut acc,
-                            b.x[i],
-                            n,
-                            self.nl_one,
-                            1.0,
-                            b.lobe[i],
-                            b.out[i],
-                            cs,
-                            cpow[i],
-                        );
-                        asum += b.out[i] as u128 * w[i] * cells[i];
-                    }
-                    acc.albedo_sum[(n - N_MIN) as usize] += asum;
-                    for i in 1..len {
-                        acc.lobe_decreases += (b.lobe[i] < b.lobe[i - 1]) as u64;
-                        acc.out_decreases += (b.out[i] < b.out[i - 1]) as u64;
-                    }
-                    acc.pairs += (len - 1) as u64;
-                    for (c, &x) in cpow.iter_mut().zip(&xf) {
-                        *c *= x;
-                    }
+            }
+            Chunk::Energy { lo, hi } => {
+                if self.k.eval_fits_u32() {
+                    self.energy::<u32>(&mut acc, lo, hi)
+                } else {
+                    self.energy::<u64>(&mut acc, lo, hi)
                 }
             }
             Chunk::Strata { n } => {
@@ -646,7 +817,9 @@ impl Ctx {
                         acc.out_decreases += (b.out[i] < b.out[i - 1]) as u64;
                     }
                 }
-                acc.albedo_sum[(n - N_MIN) as usize] += asum;
+                if !self.energy_exact {
+                    acc.albedo_sum[(n - N_MIN) as usize] += asum;
+                }
             }
             Chunk::Hard => {
                 let cases: Vec<_> = self

@@ -57,7 +57,7 @@ pub struct ArgMax {
 }
 
 impl ArgMax {
-    fn key(&self) -> (u16, u64, u64) {
+    pub(crate) fn key(&self) -> (u16, u64, u64) {
         (self.n, self.x, self.nl.unwrap_or(0))
     }
 }

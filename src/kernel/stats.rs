@@ -1,0 +1,284 @@
+//! Vectorized per-row sweep statistics: one exponent n × a contiguous block of samples whose
+//! lobe and output the kernel has just computed, reduced into narrow integer accumulators
+//! that the sweep turns into its exact, mergeable `Stats`.
+//!
+//! Everything here is branch-free and compiled per ISA like the kernel loops (see
+//! [`super::Kernel::row_sums`]). The floating-point expressions are exactly the sweep's
+//! definitions (same operations in the same order, no FMA contraction), so the results are
+//! bit-identical to a scalar loop over the same formulas.
+
+use super::{dispatch, Isa, Job};
+
+/// Scale of the error sums (errors in LSBs × 2^24, truncated toward 0 per sample); equal to
+/// `sweep::SUM_SCALE`.
+pub const SUM_SCALE: f64 = (1u64 << 24) as f64;
+/// Scale of the squared-error sums (LSB² × 2^16, truncated per sample); equal to
+/// `sweep::SQ_SCALE`.
+pub const SQ_SCALE: f64 = (1u64 << 16) as f64;
+/// The row's sums are exact only while every |error| is below this many LSBs (then
+/// `|trunc(e·2^24)| < 2^41` and `trunc(e²·2^16) < 2^50`, so the f64 → integer conversion by
+/// the 2^52 offset is exact and a row's u64 sums cannot overflow); callers redo a statistic
+/// of a row whose [`ErrRow::max_abs`] reaches it with the exact scalar definition.
+pub const EXACT_BELOW: f64 = (1u64 << 17) as f64;
+
+/// 1.5·2^52: `(v + M51).to_bits() − M51.to_bits() = v` for every integer |v| < 2^51.
+const M51: f64 = 6_755_399_441_055_744.0;
+/// 2^52: `(q + M52).to_bits() − M52.to_bits() = q` for every integer 0 ≤ q < 2^52.
+const M52: f64 = 4_503_599_627_370_496.0;
+
+/// Samples per inner block (the error buffers stay in L1).
+const SUB: usize = 256;
+
+/// A stored kernel output that converts to f64 (`u32` or `u64`).
+pub trait Sample: Copy + Send + Sync {
+    /// The value as f64 (exact: every value is below 2^53).
+    fn to_f64(self) -> f64;
+    /// The value as u64.
+    fn to_u64(self) -> u64;
+}
+
+impl Sample for u32 {
+    #[inline(always)]
+    fn to_f64(self) -> f64 {
+        self as f64
+    }
+    #[inline(always)]
+    fn to_u64(self) -> u64 {
+        self as u64
+    }
+}
+
+impl Sample for u64 {
+    #[inline(always)]
+    fn to_f64(self) -> f64 {
+        self as f64
+    }
+    #[inline(always)]
+    fn to_u64(self) -> u64 {
+        self as u64
+    }
+}
+
+/// One row's accumulators for one error (datapath − reference, in LSBs): exact while
+/// [`ErrRow::max_abs`] < [`EXACT_BELOW`].
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct ErrRow {
+    /// Samples with |e| ≤ ½.
+    pub exact: u64,
+    /// Samples with |e| < 1.
+    pub faithful: u64,
+    /// Σ `trunc(e·2^24)`.
+    pub sum: i64,
+    /// Σ `trunc(e²·2^16)`.
+    pub sumsq: u64,
+    /// max |e| as its (monotone, since |e| ≥ 0) f64 bit pattern.
+    pub max_bits: u64,
+}
+
+impl ErrRow {
+    /// max |e|.
+    pub fn max_abs(&self) -> f64 {
+        f64::from_bits(self.max_bits)
+    }
+}
+
+/// One row of a sweep: a fixed n over a contiguous block of samples. Slices `lobe`, `out`,
+/// `d`, `cpow`, `hw_lo`, `hw_hi` have the same length; index `first` and later are
+/// measured, the samples before only take part in the monotonicity pairs (`i − 1`, `i`).
+#[derive(Debug, Clone, Copy)]
+pub struct Row<'a, O> {
+    /// The lobe (sq4) raw values.
+    pub lobe: &'a [O],
+    /// The output raw values.
+    pub out: &'a [O],
+    /// The first measured index.
+    pub first: usize,
+    /// `1 − x` in f64 per sample.
+    pub d: &'a [f64],
+    /// f64 cos^n(x) per sample.
+    pub cpow: &'a [f64],
+    /// Low 32 bits of the energy weight × half-cells per sample.
+    pub hw_lo: &'a [u32],
+    /// High bits of the energy weight × half-cells per sample.
+    pub hw_hi: &'a [u32],
+    /// `n / 16`.
+    pub a: f64,
+    /// The f64 coefficient c(n) (1.0 without a coefficient stage).
+    pub c: f64,
+    /// 2^(lobe fraction bits).
+    pub lobe_scale: f64,
+    /// 2^(output fraction bits).
+    pub out_scale: f64,
+}
+
+/// What [`super::Kernel::row_sums`] returns for one [`Row`].
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct RowSums {
+    /// Lobe vs cs_16, lobe vs cos^n, output vs c·cs_16, output vs c·cos^n.
+    pub err: [ErrRow; 4],
+    /// Pairs over the whole row where the lobe decreases.
+    pub lobe_dec: u64,
+    /// Pairs over the whole row where the output decreases.
+    pub out_dec: u64,
+    /// Σ out · hw over the measured samples.
+    pub albedo: u128,
+}
+
+/// `b^16` by four squarings of `max(b, 0)` (the sweep's f64 cs_16).
+#[inline(always)]
+pub fn pow16(b: f64) -> f64 {
+    let mut s = b.max(0.0);
+    s *= s;
+    s *= s;
+    s *= s;
+    s * s
+}
+
+/// The four signed errors of sample `i` of a row, exactly as the vector loop computes them.
+#[inline(always)]
+pub fn errors<O: Sample>(r: &Row<O>, i: usize) -> [f64; 4] {
+    let lf = r.lobe[i].to_f64();
+    let of = r.out[i].to_f64();
+    let cs = pow16(1.0 - r.a * r.d[i]);
+    let cn = r.cpow[i];
+    [
+        lf - cs * r.lobe_scale,
+        lf - cn * r.lobe_scale,
+        of - r.c * cs * r.out_scale,
+        of - r.c * cn * r.out_scale,
+    ]
+}
+
+#[inline(always)]
+fn reduce(acc: &mut ErrRow, e: &[f64]) {
+    let (mut ex, mut fa, mut sb, mut qb, mut mx) = (0u64, 0u64, 0u64, 0u64, 0u64);
+    for &e in e {
+        let a = e.abs();
+        ex += (a <= 0.5) as u64;
+        fa += (a < 1.0) as u64;
+        // integer-valued f64s to integers by an offset (vectorizes, unlike `as`)
+        sb = sb.wrapping_add(((e * SUM_SCALE).trunc() + M51).to_bits());
+        qb = qb.wrapping_add(((e * e * SQ_SCALE).trunc() + M52).to_bits());
+        mx = mx.max(a.to_bits());
+    }
+    let m = e.len() as u64;
+    acc.exact += ex;
+    acc.faithful += fa;
+    acc.sum = acc
+        .sum
+        .wrapping_add(sb.wrapping_sub(m.wrapping_mul(M51.to_bits())) as i64);
+    acc.sumsq = acc
+        .sumsq
+        .wrapping_add(qb.wrapping_sub(m.wrapping_mul(M52.to_bits())));
+    acc.max_bits = acc.max_bits.max(mx);
+}
+
+pub(super) struct RowJob<'a, 'b, O> {
+    pub(super) r: &'b Row<'a, O>,
+    pub(super) res: &'b mut RowSums,
+}
+
+impl<O: Sample> Job for RowJob<'_, '_, O> {
+    #[inline(always)]
+    fn run(self) {
+        let r = self.r;
+        let len = r.lobe.len();
+        assert!(
+            r.out.len() == len
+                && r.d.len() == len
+                && r.cpow.len() == len
+                && r.hw_lo.len() == len
+                && r.hw_hi.len() == len
+                && r.first <= len
+        );
+        let res = self.res;
+        let mut e = [[0f64; SUB]; 4];
+        let mut start = r.first;
+        while start < len {
+            let m = SUB.min(len - start);
+            let (lobe, out) = (&r.lobe[start..start + m], &r.out[start..start + m]);
+            let (d, cpow) = (&r.d[start..start + m], &r.cpow[start..start + m]);
+            let [e0, e1, e2, e3] = &mut e;
+            for j in 0..m {
+                let lf = lobe[j].to_f64();
+                let of = out[j].to_f64();
+                let cs = pow16(1.0 - r.a * d[j]);
+                let cn = cpow[j];
+                e0[j] = lf - cs * r.lobe_scale;
+                e1[j] = lf - cn * r.lobe_scale;
+                e2[j] = of - r.c * cs * r.out_scale;
+                e3[j] = of - r.c * cn * r.out_scale;
+            }
+            for (acc, ek) in res.err.iter_mut().zip(&e) {
+                reduce(acc, &ek[..m]);
+            }
+            start += m;
+        }
+        // monotonicity over every pair of the row
+        let (mut ld, mut od) = (0u64, 0u64);
+        for i in 1..len {
+            ld += (r.lobe[i].to_u64() < r.lobe[i - 1].to_u64()) as u64;
+            od += (r.out[i].to_u64() < r.out[i - 1].to_u64()) as u64;
+        }
+        res.lobe_dec += ld;
+        res.out_dec += od;
+        res.albedo += energy(&r.out[r.first..], &r.hw_lo[r.first..], &r.hw_hi[r.first..]);
+    }
+}
+
+pub(super) fn run<O: Sample>(isa: Isa, r: &Row<O>, res: &mut RowSums) {
+    dispatch(isa, RowJob { r, res });
+}
+
+pub(super) struct EnergyJob<'a, 'b, O> {
+    pub(super) out: &'a [O],
+    pub(super) hw_lo: &'a [u32],
+    pub(super) hw_hi: &'a [u32],
+    pub(super) res: &'b mut u128,
+}
+
+impl<O: Sample> Job for EnergyJob<'_, '_, O> {
+    #[inline(always)]
+    fn run(self) {
+        *self.res += energy(self.out, self.hw_lo, self.hw_hi);
+    }
+}
+
+/// Σ out_i · (hw_hi_i · 2^32 + hw_lo_i), exactly, for out < 2^48 and hw_hi < 2^16.
+#[inline(always)]
+fn energy<O: Sample>(out: &[O], hw_lo: &[u32], hw_hi: &[u32]) -> u128 {
+    let len = out.len();
+    assert!(hw_lo.len() == len && hw_hi.len() == len);
+    let mut total = 0u128;
+    let mut start = 0;
+    while start < len {
+        let m = 4096.min(len - start);
+        let (mut p1lo, mut mid, mut top) = (0u64, 0u64, 0u64);
+        for i in start..start + m {
+            let o = out[i].to_u64();
+            let (olo, ohi) = (o & 0xFFFF_FFFF, o >> 32);
+            let (hlo, hhi) = (hw_lo[i] as u64, hw_hi[i] as u64);
+            let p1 = olo * hlo;
+            p1lo += p1 & 0xFFFF_FFFF;
+            mid += (p1 >> 32) + olo * hhi + ohi * hlo;
+            top += ohi * hhi;
+        }
+        total += p1lo as u128 + ((mid as u128) << 32) + ((top as u128) << 64);
+        start += m;
+    }
+    total
+}
+
+pub(super) fn run_energy<O: Sample>(isa: Isa, out: &[O], hw_lo: &[u32], hw_hi: &[u32]) -> u128 {
+    let mut res = 0;
+    dispatch(
+        isa,
+        EnergyJob {
+            out,
+            hw_lo,
+            hw_hi,
+            res: &mut res,
+        },
+    );
+    res
+}
