@@ -255,3 +255,96 @@ fn albedo_of_the_exact_coefficient_is_near_one_at_16_bits() {
         assert!((r - 1.0).abs() < 0.01, "n = {n}: {r}");
     }
 }
+
+/// The fast exhaustive sweep (vectorized row statistics) against a brute-force loop over
+/// `Pipeline::eval` with the same definitions, every accumulator compared exactly — including
+/// a config whose output errors exceed the fast path's range (scalar fallback) and a modified
+/// model (N·L stage).
+#[test]
+fn fast_sweep_statistics_equal_a_brute_force_loop_exactly() {
+    use glint::datapath::{coef_f64, energy_weight, N_MIN};
+    use glint::sweep::{Acc, N_GROUP};
+    let mut big = Config::uniform("big", 20, Round::HalfEven, Model::Phong, CoefSource::Paper);
+    big.input.frac = 5;
+    big.mul.frac = 6;
+    let cfgs = [
+        Config::uniform("b8", 8, Round::HalfEven, Model::Phong, CoefSource::Paper),
+        Config::uniform(
+            "t9",
+            9,
+            Round::Trunc,
+            Model::PhongModified,
+            CoefSource::Exact,
+        ),
+        big,
+    ];
+    let (n_lo, n_hi) = (16u32, 200u32);
+    for c in &cfgs {
+        let p = Pipeline::new(c).unwrap();
+        let r =
+            sweep::run_config(c, &spec(n_lo, n_hi, Mode::Exhaustive), Shard::ALL, &|_| {}).unwrap();
+        let one = 1u64 << p.f_in;
+        let nl = p.nl.as_ref().map(|s| 1u64 << s.input_frac);
+        let (ls, os) = (
+            (p.lobe_format().frac as f64).exp2(),
+            (p.out_format().frac as f64).exp2(),
+        );
+        let mut want = Acc::default();
+        let xs: Vec<f64> = (0..=one).map(|x| x as f64 / one as f64).collect();
+        let mut cpow = vec![0f64; xs.len()];
+        for n in n_lo..=n_hi {
+            if (n - n_lo) % N_GROUP == 0 {
+                for (c, &x) in cpow.iter_mut().zip(&xs) {
+                    *c = if x > 0.0 {
+                        (n as f64 * x.ln()).exp()
+                    } else {
+                        0.0
+                    };
+                }
+            }
+            let coef = if p.coef.is_some() {
+                coef_f64(c.coef, c.model, n as f64)
+            } else {
+                1.0
+            };
+            let mut prev: Option<(u128, u128)> = None;
+            for x in 0..=one {
+                let t = p.eval(x, n, nl).unwrap();
+                let xf = xs[x as usize];
+                let b = (1.0 - n as f64 / 16.0 * (1.0 - xf)).max(0.0);
+                let mut s = b;
+                for _ in 0..4 {
+                    s *= s;
+                }
+                let cs = s;
+                let cn = cpow[x as usize];
+                let (lf, of) = (t.lobe as f64, t.out as f64);
+                let n16 = n as u16;
+                want.lobe_cs16.add(lf - cs * ls, x, n16, nl);
+                want.lobe_cos_n.add(lf - cn * ls, x, n16, nl);
+                want.out_cs16.add(of - coef * cs * os, x, n16, nl);
+                want.out_cos_n.add(of - coef * cn * os, x, n16, nl);
+                let h = if x == 0 || x == one { 1 } else { 2 };
+                want.albedo_sum[(n - N_MIN) as usize] +=
+                    t.out * energy_weight(c.model, x, p.f_in) as u128 * h;
+                if let Some((pl, po)) = prev {
+                    want.lobe_decreases += (t.lobe < pl) as u64;
+                    want.out_decreases += (t.out < po) as u64;
+                }
+                prev = Some((t.lobe, t.out));
+            }
+            for cp in cpow.iter_mut().zip(&xs) {
+                *cp.0 *= cp.1;
+            }
+        }
+        let got = &r.acc;
+        assert_eq!(got.lobe_cs16, want.lobe_cs16, "{}", c.name);
+        assert_eq!(got.lobe_cos_n, want.lobe_cos_n, "{}", c.name);
+        assert_eq!(got.out_cs16, want.out_cs16, "{}", c.name);
+        assert_eq!(got.out_cos_n, want.out_cos_n, "{}", c.name);
+        assert_eq!(got.albedo_sum, want.albedo_sum, "{}", c.name);
+        assert_eq!(got.lobe_decreases, want.lobe_decreases, "{}", c.name);
+        assert_eq!(got.out_decreases, want.out_decreases, "{}", c.name);
+        assert_eq!(got.pairs, (n_hi - n_lo + 1) as u64 * one, "{}", c.name);
+    }
+}
