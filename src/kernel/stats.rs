@@ -55,7 +55,7 @@ impl Sample for u64 {
     }
     #[inline(always)]
     fn to_u64(self) -> u64 {
-        self as u64
+        self
     }
 }
 

@@ -34,8 +34,22 @@
 //! For each n the hemispherical reflectance of the bit-accurate output is
 //! `R(n) = 2π Σ_k out(x_k, n) · w(x_k) · cell_k` over the input codes x_k (see
 //! [`crate::datapath::energy_weight`] for the measure w of each model); `cell_k` is the code
-//! spacing, halved at x = 0 and x = 1 (the trapezoid rule), or the stratum's width when
-//! sampled. Sums are exact integers (w is quantized to 32 fraction bits).
+//! spacing, halved at x = 0 and x = 1 (the trapezoid rule). Sums are exact integers (w is
+//! quantized to 32 fraction bits). A sampled sweep computes them over the full lit grid too
+//! (extra chunks of [`BLOCK`] codes × every n, from [`Pipeline::first_lit`] up) when that grid
+//! has at most [`EXACT_ENERGY_LIMIT`] samples; beyond it (widths above about 24 bits) they are
+//! estimated from the strata (each sample weighted by its stratum's width).
+//!
+//! # Fast path
+//!
+//! An exhaustive chunk calls the kernel once per n on its block of codes (u32 storage when
+//! every value fits) and reduces the row with [`Kernel::row_sums`]: the four errors per
+//! sample (the f64 cs_16 is four squarings, cos^n one multiply per n), exact/faithful counts,
+//! integer sums, the maximum as a bit pattern, monotonicity and energy, all vectorized. The
+//! argmax is searched in a second scalar pass over the row only when the row's maximum can
+//! replace the running one; a statistic whose row maximum reaches
+//! [`crate::kernel::stats::EXACT_BELOW`] LSBs is redone with the scalar [`Stats::add`].
+//! The result is bit-identical to adding every sample with [`Stats::add`] (tested).
 
 mod stats;
 
@@ -70,13 +84,20 @@ pub enum Mode {
     /// Every input code × every n in range.
     Exhaustive,
     /// Stratified sampling (about `samples` grid samples) plus the hard cases.
-    Sampled { samples: u64, seed: u64 },
+    Sampled {
+        /// About this many grid samples (split equally over the n in range).
+        samples: u64,
+        /// Seed of the SplitMix64 streams (one per n).
+        seed: u64,
+    },
 }
 
 /// One shard of a sweep: `k` of `of` (0-based `k`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 pub struct Shard {
+    /// This shard's index, `0..of`.
     pub k: u32,
+    /// How many shards the sweep is split into.
     pub of: u32,
 }
 
@@ -932,9 +953,13 @@ pub fn run_config(
 /// `glint merge` combines.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct State {
+    /// The glint version that wrote the state.
     pub glint_version: String,
+    /// What the sweep covers.
     pub spec: Spec,
+    /// Which shard this is ([`Shard::ALL`] for a whole or merged sweep).
     pub shard: Shard,
+    /// One run per config of the family.
     pub configs: Vec<ConfigRun>,
 }
 
