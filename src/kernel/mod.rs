@@ -407,14 +407,15 @@ impl Kernel {
     /// ```
     /// use glint::{datapath::{Config, Pipeline}, kernel::{stats::{Row, RowSums}, Kernel}};
     /// let k = Kernel::new(&Pipeline::new(&Config::preset("q8").unwrap()).unwrap());
-    /// let (lobe, out) = ([255u32, 256], [255u32, 256]);
+    /// // x = 255/256 and 1 at n = 16: cs_16 = (255/256)^16 ≈ 240.47/256, and 1
+    /// let (lobe, out) = ([240u32, 256], [240u32, 256]);
     /// let (d, cpow) = ([1.0 / 256.0, 0.0], [(255.0f64 / 256.0).powi(16), 1.0]);
     /// let r = Row { lobe: &lobe, out: &out, first: 0, d: &d, cpow: &cpow, hw_lo: &[0, 0],
     ///     hw_hi: &[2, 1], a: 1.0, c: 1.0, lobe_scale: 256.0, out_scale: 256.0 };
     /// let mut s = RowSums::default();
     /// k.row_sums(&r, &mut s);
     /// assert_eq!(s.err[0].faithful, 2);
-    /// assert_eq!(s.albedo, (255u128 * 2 + 256) << 32);
+    /// assert_eq!(s.albedo, (240u128 * 2 + 256) << 32);
     /// ```
     pub fn row_sums<O: stats::Sample>(&self, r: &stats::Row<O>, res: &mut stats::RowSums) {
         stats::run(self.isa, r, res)
