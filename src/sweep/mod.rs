@@ -195,6 +195,7 @@ impl Spec {
 /// assert_eq!(parse_widths("8,12").unwrap(), [8, 12]);
 /// assert!(parse_widths("20..=8").is_err());
 /// assert!(parse_widths("2..=8").is_err());
+/// assert!(parse_widths("8,8").is_err()); // two configs of one name
 /// ```
 pub fn parse_widths(s: &str) -> Result<Vec<u32>> {
     let bad = |why: &str| {
@@ -222,6 +223,13 @@ pub fn parse_widths(s: &str) -> Result<Vec<u32>> {
     if v.is_empty() || v.iter().any(|w| !(4..=48).contains(w)) {
         return Err(bad("width out of range"));
     }
+    if let Some(w) = v
+        .iter()
+        .enumerate()
+        .find_map(|(i, w)| v[..i].contains(w).then_some(w))
+    {
+        return Err(bad(&format!("{w} is given twice")));
+    }
     Ok(v)
 }
 
@@ -231,15 +239,27 @@ pub fn parse_widths(s: &str) -> Result<Vec<u32>> {
 /// use glint::{format::Round, sweep::parse_roundings};
 /// assert_eq!(parse_roundings("trunc,half-even").unwrap(), [Round::Trunc, Round::HalfEven]);
 /// assert!(parse_roundings("nearest").is_err());
+/// assert!(parse_roundings("trunc,trunc").is_err());
 /// ```
 pub fn parse_roundings(s: &str) -> Result<Vec<Round>> {
-    s.split(',')
+    let v: Vec<Round> = s
+        .split(',')
         .map(|t| {
             t.trim()
                 .parse::<Round>()
                 .map_err(|e| Error::Input(format!("--rounding: {e}")))
         })
-        .collect()
+        .collect::<Result<_>>()?;
+    if let Some(r) = v
+        .iter()
+        .enumerate()
+        .find_map(|(i, r)| v[..i].contains(r).then_some(r))
+    {
+        return Err(Error::Input(format!(
+            "--rounding '{s}': {r} is given twice (each mode once)"
+        )));
+    }
+    Ok(v)
 }
 
 /// Parse an exponent range `16..=1024` (or one n).
