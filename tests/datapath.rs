@@ -1,61 +1,12 @@
 //! Properties of the built pipeline over presets and random configs.
 
-use glint::datapath::{
-    CoefMulSpec, CoefSource, Config, InputSpec, NlSpec, Pipeline, StageSpec, PRESETS,
-};
-use glint::format::{Overflow, Round};
+use glint::datapath::{CoefSource, Config, Pipeline, PRESETS};
+use glint::format::Round;
 use glint::reference::{self, Model};
 use proptest::prelude::*;
 
-fn round() -> impl Strategy<Value = Round> {
-    prop::sample::select(Round::ALL.to_vec())
-}
-
-fn stage(lo: u32, hi: u32) -> impl Strategy<Value = StageSpec> {
-    (lo..=hi, round()).prop_map(|(frac, round)| StageSpec { frac, round })
-}
-
-/// A random config: every stage its own width (4..=`hi`) and rounding; any model; with or
-/// without a (saturating) coefficient multiply.
-fn config(hi: u32) -> impl Strategy<Value = Config> {
-    (
-        prop::sample::select(Model::ALL.to_vec()),
-        4..=hi,
-        stage(4, hi),
-        [stage(4, hi), stage(4, hi), stage(4, hi), stage(4, hi)],
-        (4..=hi, 4..=hi, round()),
-        prop::option::of((4..=hi, round(), 4..=hi)),
-        prop::sample::select(vec![
-            CoefSource::Paper,
-            CoefSource::Classical,
-            CoefSource::Exact,
-        ]),
-    )
-        .prop_map(
-            |(model, fin, mul, square, (nli, nlf, nlr), cm, coef)| Config {
-                name: "random".into(),
-                model,
-                coef,
-                input: InputSpec { frac: fin },
-                mul,
-                square,
-                nl: model.uses_nl().then_some(NlSpec {
-                    input_frac: nli,
-                    frac: nlf,
-                    round: nlr,
-                }),
-                coef_mul: cm.map(|(frac, round, const_frac)| CoefMulSpec {
-                    int: 9,
-                    frac,
-                    round,
-                    overflow: Overflow::Saturate,
-                    const_frac: Some(const_frac),
-                    const_int: Some(9),
-                    const_round: None,
-                }),
-            },
-        )
-}
+mod common;
+use common::config;
 
 fn nl_one(p: &Pipeline) -> Option<u64> {
     p.nl.as_ref().map(|s| 1u64 << s.input_frac)
@@ -66,7 +17,7 @@ proptest! {
 
     /// Every stage is monotone, so the output never increases when x decreases.
     #[test]
-    fn monotone_in_x(cfg in config(12), n in 16u32..=1024, nl_frac in 0.0f64..=1.0) {
+    fn monotone_in_x(cfg in config(12, false), n in 16u32..=1024, nl_frac in 0.0f64..=1.0) {
         let p = Pipeline::new(&cfg).unwrap();
         let nl = p.nl.as_ref().map(|s| (nl_frac * (1u64 << s.input_frac) as f64) as u64);
         let mut prev = (0u128, 0u128);
@@ -79,7 +30,7 @@ proptest! {
 
     /// x = 1 gives a lobe of exactly 1.0; m >= 1 gives exactly 0.
     #[test]
-    fn one_and_zero_are_exact(cfg in config(48), n in 16u32..=1024, t in 0.0f64..=1.0) {
+    fn one_and_zero_are_exact(cfg in config(48, false), n in 16u32..=1024, t in 0.0f64..=1.0) {
         let p = Pipeline::new(&cfg).unwrap();
         let one = 1u64 << p.f_in;
         prop_assert_eq!(p.eval(one, n, nl_one(&p)).unwrap().lobe, 1u128 << cfg.square[3].frac);
@@ -93,7 +44,7 @@ proptest! {
 
     /// At n = 16 the base is x itself, and the lobe is x^16 within the analytic bound.
     #[test]
-    fn n16_is_x_to_the_16th(cfg in config(48), xf in 0.0f64..=1.0) {
+    fn n16_is_x_to_the_16th(cfg in config(48, false), xf in 0.0f64..=1.0) {
         let p = Pipeline::new(&cfg).unwrap();
         let x = (xf * (1u64 << p.f_in) as f64) as u64;
         let t = p.eval(x, 16, nl_one(&p)).unwrap();
@@ -105,7 +56,7 @@ proptest! {
 
     /// Every lobe is within the analytic bound of f64 cs_16 at the same quantized input.
     #[test]
-    fn lobe_within_bound(cfg in config(48), xf in 0.9f64..=1.0, n in 16u32..=1024) {
+    fn lobe_within_bound(cfg in config(48, false), xf in 0.9f64..=1.0, n in 16u32..=1024) {
         let p = Pipeline::new(&cfg).unwrap();
         let x = (xf * (1u64 << p.f_in) as f64) as u64;
         let t = p.eval(x, n, nl_one(&p)).unwrap();
@@ -235,7 +186,7 @@ proptest! {
     /// Every case the tie constructor labels a tie is one (checked from the taps), and every
     /// stage whose dropped bits can meet a tie on the grid gets at least one.
     #[test]
-    fn constructed_ties_are_ties(cfg in config(24)) {
+    fn constructed_ties_are_ties(cfg in config(24, false)) {
         use glint::datapath::{HardClass, StageKind};
         let p = Pipeline::new(&cfg).unwrap();
         let hard = p.hard_cases();

@@ -2,70 +2,15 @@
 //! u128) is bit-identical to the tapped scalar model `Pipeline::eval`, on random configs and
 //! inputs plus the hard cases; and the hex writer matches `format!`.
 
-use glint::datapath::{CoefMulSpec, CoefSource, Config, InputSpec, NlSpec, Pipeline, StageSpec};
+use glint::datapath::{CoefSource, Config, Pipeline};
 use glint::format::{Overflow, Round};
 use glint::kernel::hex::{line_digits, write_hex_lines, Field};
 use glint::kernel::{Isa, Kernel};
 use glint::reference::Model;
 use proptest::prelude::*;
 
-fn round() -> impl Strategy<Value = Round> {
-    prop::sample::select(Round::ALL.to_vec())
-}
-
-fn stage(lo: u32, hi: u32) -> impl Strategy<Value = StageSpec> {
-    (lo..=hi, round()).prop_map(|(frac, round)| StageSpec { frac, round })
-}
-
-/// A random config: every stage its own width (4..=`hi`) and rounding; any model; with or
-/// without a coefficient multiply, saturating or wrapping into a narrow integer part (so that
-/// both overflow modes actually act).
-fn config(hi: u32) -> impl Strategy<Value = Config> {
-    (
-        prop::sample::select(Model::ALL.to_vec()),
-        4..=hi,
-        stage(4, hi),
-        [stage(4, hi), stage(4, hi), stage(4, hi), stage(4, hi)],
-        (4..=hi, 4..=hi, round()),
-        prop::option::of((
-            4..=hi,
-            round(),
-            4..=hi,
-            1u32..=10,
-            prop::sample::select(vec![Overflow::Saturate, Overflow::Wrap]),
-        )),
-        // not `safe`: its constants are derived from the whole input grid (see coef.rs)
-        prop::sample::select(vec![
-            CoefSource::Paper,
-            CoefSource::Classical,
-            CoefSource::Exact,
-        ]),
-    )
-        .prop_map(
-            |(model, fin, mul, square, (nli, nlf, nlr), cm, coef)| Config {
-                name: "random".into(),
-                model,
-                coef,
-                input: InputSpec { frac: fin },
-                mul,
-                square,
-                nl: model.uses_nl().then_some(NlSpec {
-                    input_frac: nli,
-                    frac: nlf,
-                    round: nlr,
-                }),
-                coef_mul: cm.map(|(frac, round, const_frac, int, overflow)| CoefMulSpec {
-                    int,
-                    frac,
-                    round,
-                    overflow,
-                    const_frac: Some(const_frac),
-                    const_int: Some(12),
-                    const_round: None,
-                }),
-            },
-        )
-}
+mod common;
+use common::config;
 
 /// A tiny deterministic generator for filling slices.
 struct Rng(u64);
@@ -190,14 +135,14 @@ proptest! {
 
     /// Narrow configs (every width ≤ 31): the vectorized u32 path.
     #[test]
-    fn narrow_paths_match_the_model(cfg in config(31), len in len(), seed in any::<u64>()) {
+    fn narrow_paths_match_the_model(cfg in config(31, true), len in len(), seed in any::<u64>()) {
         let Ok(p) = Pipeline::new(&cfg) else { return Ok(()) };
         check(&p, len, seed)?;
     }
 
     /// Any width up to 48: exercises the u128 path and the narrow/wide boundary.
     #[test]
-    fn all_widths_match_the_model(cfg in config(48), len in len(), seed in any::<u64>()) {
+    fn all_widths_match_the_model(cfg in config(48, true), len in len(), seed in any::<u64>()) {
         let Ok(p) = Pipeline::new(&cfg) else { return Ok(()) };
         check(&p, len, seed)?;
     }

@@ -1,0 +1,69 @@
+//! Strategies shared by the property tests: random datapath configs.
+#![allow(dead_code)]
+
+use glint::datapath::{CoefMulSpec, CoefSource, Config, InputSpec, NlSpec, StageSpec};
+use glint::format::{Overflow, Round};
+use glint::reference::Model;
+use proptest::prelude::*;
+
+/// Any rounding mode.
+pub fn round() -> impl Strategy<Value = Round> {
+    prop::sample::select(Round::ALL.to_vec())
+}
+
+/// A stage with a width in `lo..=hi` and any rounding.
+pub fn stage(lo: u32, hi: u32) -> impl Strategy<Value = StageSpec> {
+    (lo..=hi, round()).prop_map(|(frac, round)| StageSpec { frac, round })
+}
+
+/// A random config: every stage its own width (4..=`hi`) and rounding; any model; with or
+/// without a coefficient multiply. With `overflowing`, the coefficient product goes into a
+/// narrow integer part (1..=10 bits), saturating or wrapping, so that both overflow modes
+/// act; without, it goes into 9 integer bits, saturating, so that no output overflows (and
+/// every stage stays monotone). The coefficient source is never `safe` (its constants are
+/// derived from the whole input grid, see `coef.rs`).
+pub fn config(hi: u32, overflowing: bool) -> impl Strategy<Value = Config> {
+    let ints = if overflowing { 1u32..=10 } else { 9u32..=9 };
+    let ovfs = if overflowing {
+        vec![Overflow::Saturate, Overflow::Wrap]
+    } else {
+        vec![Overflow::Saturate]
+    };
+    (
+        prop::sample::select(Model::ALL.to_vec()),
+        4..=hi,
+        stage(4, hi),
+        [stage(4, hi), stage(4, hi), stage(4, hi), stage(4, hi)],
+        (4..=hi, 4..=hi, round()),
+        prop::option::of((4..=hi, round(), 4..=hi, ints, prop::sample::select(ovfs))),
+        prop::sample::select(vec![
+            CoefSource::Paper,
+            CoefSource::Classical,
+            CoefSource::Exact,
+        ]),
+    )
+        .prop_map(
+            move |(model, fin, mul, square, (nli, nlf, nlr), cm, coef)| Config {
+                name: "random".into(),
+                model,
+                coef,
+                input: InputSpec { frac: fin },
+                mul,
+                square,
+                nl: model.uses_nl().then_some(NlSpec {
+                    input_frac: nli,
+                    frac: nlf,
+                    round: nlr,
+                }),
+                coef_mul: cm.map(|(frac, round, const_frac, int, overflow)| CoefMulSpec {
+                    int,
+                    frac,
+                    round,
+                    overflow,
+                    const_frac: Some(const_frac),
+                    const_int: Some(if overflowing { 12 } else { 9 }),
+                    const_round: None,
+                }),
+            },
+        )
+}
