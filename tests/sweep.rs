@@ -256,14 +256,77 @@ fn albedo_of_the_exact_coefficient_is_near_one_at_16_bits() {
     }
 }
 
+/// Every accumulator of an exhaustive sweep of `c` over `n_lo..=n_hi`, by a brute-force loop
+/// over `Pipeline::eval` with the sweep's definitions (the same f64 cs_16 and cos^n, one
+/// `Stats::add` per sample).
+fn brute_force_acc(c: &Config, n_lo: u32, n_hi: u32) -> sweep::Acc {
+    use glint::datapath::{coef_f64, energy_weight, N_MIN};
+    use glint::sweep::{Acc, N_GROUP};
+    let p = Pipeline::new(c).unwrap();
+    let one = 1u64 << p.f_in;
+    let nl = p.nl.as_ref().map(|s| 1u64 << s.input_frac);
+    let (ls, os) = (
+        (p.lobe_format().frac as f64).exp2(),
+        (p.out_format().frac as f64).exp2(),
+    );
+    let mut want = Acc::default();
+    let xs: Vec<f64> = (0..=one).map(|x| x as f64 / one as f64).collect();
+    let mut cpow = vec![0f64; xs.len()];
+    for n in n_lo..=n_hi {
+        if (n - n_lo).is_multiple_of(N_GROUP) {
+            for (c, &x) in cpow.iter_mut().zip(&xs) {
+                *c = if x > 0.0 {
+                    (n as f64 * x.ln()).exp()
+                } else {
+                    0.0
+                };
+            }
+        }
+        let coef = if p.coef.is_some() {
+            coef_f64(c.coef, c.model, n as f64)
+        } else {
+            1.0
+        };
+        let mut prev: Option<(u128, u128)> = None;
+        for x in 0..=one {
+            let t = p.eval(x, n, nl).unwrap();
+            let xf = xs[x as usize];
+            let b = (1.0 - n as f64 / 16.0 * (1.0 - xf)).max(0.0);
+            let mut s = b;
+            for _ in 0..4 {
+                s *= s;
+            }
+            let cs = s;
+            let cn = cpow[x as usize];
+            let (lf, of) = (t.lobe as f64, t.out as f64);
+            let n16 = n as u16;
+            want.lobe_cs16.add(lf - cs * ls, x, n16, nl);
+            want.lobe_cos_n.add(lf - cn * ls, x, n16, nl);
+            want.out_cs16.add(of - coef * cs * os, x, n16, nl);
+            want.out_cos_n.add(of - coef * cn * os, x, n16, nl);
+            let h = if x == 0 || x == one { 1 } else { 2 };
+            want.albedo_sum[(n - N_MIN) as usize] +=
+                t.out * energy_weight(c.model, x, p.f_in) as u128 * h;
+            if let Some((pl, po)) = prev {
+                want.lobe_decreases += (t.lobe < pl) as u64;
+                want.out_decreases += (t.out < po) as u64;
+            }
+            prev = Some((t.lobe, t.out));
+        }
+        for cp in cpow.iter_mut().zip(&xs) {
+            *cp.0 *= cp.1;
+        }
+    }
+    want.pairs = (n_hi - n_lo + 1) as u64 * one;
+    want
+}
+
 /// The fast exhaustive sweep (vectorized row statistics) against a brute-force loop over
 /// `Pipeline::eval` with the same definitions, every accumulator compared exactly — including
 /// a config whose output errors exceed the fast path's range (scalar fallback) and a modified
 /// model (N·L stage).
 #[test]
 fn fast_sweep_statistics_equal_a_brute_force_loop_exactly() {
-    use glint::datapath::{coef_f64, energy_weight, N_MIN};
-    use glint::sweep::{Acc, N_GROUP};
     let mut big = Config::uniform("big", 20, Round::HalfEven, Model::Phong, CoefSource::Paper);
     big.input.frac = 5;
     big.mul.frac = 6;
@@ -281,62 +344,10 @@ fn fast_sweep_statistics_equal_a_brute_force_loop_exactly() {
     let (n_lo, n_hi) = (16u32, 200u32);
     for c in &cfgs {
         let p = Pipeline::new(c).unwrap();
+        let one = 1u64 << p.f_in;
         let r =
             sweep::run_config(c, &spec(n_lo, n_hi, Mode::Exhaustive), Shard::ALL, &|_| {}).unwrap();
-        let one = 1u64 << p.f_in;
-        let nl = p.nl.as_ref().map(|s| 1u64 << s.input_frac);
-        let (ls, os) = (
-            (p.lobe_format().frac as f64).exp2(),
-            (p.out_format().frac as f64).exp2(),
-        );
-        let mut want = Acc::default();
-        let xs: Vec<f64> = (0..=one).map(|x| x as f64 / one as f64).collect();
-        let mut cpow = vec![0f64; xs.len()];
-        for n in n_lo..=n_hi {
-            if (n - n_lo) % N_GROUP == 0 {
-                for (c, &x) in cpow.iter_mut().zip(&xs) {
-                    *c = if x > 0.0 {
-                        (n as f64 * x.ln()).exp()
-                    } else {
-                        0.0
-                    };
-                }
-            }
-            let coef = if p.coef.is_some() {
-                coef_f64(c.coef, c.model, n as f64)
-            } else {
-                1.0
-            };
-            let mut prev: Option<(u128, u128)> = None;
-            for x in 0..=one {
-                let t = p.eval(x, n, nl).unwrap();
-                let xf = xs[x as usize];
-                let b = (1.0 - n as f64 / 16.0 * (1.0 - xf)).max(0.0);
-                let mut s = b;
-                for _ in 0..4 {
-                    s *= s;
-                }
-                let cs = s;
-                let cn = cpow[x as usize];
-                let (lf, of) = (t.lobe as f64, t.out as f64);
-                let n16 = n as u16;
-                want.lobe_cs16.add(lf - cs * ls, x, n16, nl);
-                want.lobe_cos_n.add(lf - cn * ls, x, n16, nl);
-                want.out_cs16.add(of - coef * cs * os, x, n16, nl);
-                want.out_cos_n.add(of - coef * cn * os, x, n16, nl);
-                let h = if x == 0 || x == one { 1 } else { 2 };
-                want.albedo_sum[(n - N_MIN) as usize] +=
-                    t.out * energy_weight(c.model, x, p.f_in) as u128 * h;
-                if let Some((pl, po)) = prev {
-                    want.lobe_decreases += (t.lobe < pl) as u64;
-                    want.out_decreases += (t.out < po) as u64;
-                }
-                prev = Some((t.lobe, t.out));
-            }
-            for cp in cpow.iter_mut().zip(&xs) {
-                *cp.0 *= cp.1;
-            }
-        }
+        let want = brute_force_acc(c, n_lo, n_hi);
         let got = &r.acc;
         assert_eq!(got.lobe_cs16, want.lobe_cs16, "{}", c.name);
         assert_eq!(got.lobe_cos_n, want.lobe_cos_n, "{}", c.name);
@@ -346,5 +357,90 @@ fn fast_sweep_statistics_equal_a_brute_force_loop_exactly() {
         assert_eq!(got.lobe_decreases, want.lobe_decreases, "{}", c.name);
         assert_eq!(got.out_decreases, want.out_decreases, "{}", c.name);
         assert_eq!(got.pairs, (n_hi - n_lo + 1) as u64 * one, "{}", c.name);
+    }
+}
+
+/// The exhaustive sweep skips the codes below a cutoff per n (lobe and output 0, cs_16
+/// exactly 0, cos^n below the sums' resolution) and adds them in bulk: against the brute-force
+/// loop, every accumulator equal, for large n (most codes skipped), small n (cos^n not
+/// negligible just below the lit range), low and high widths (6 to 24 bits), a coefficient
+/// with a large output scale, and a modified model (N·L stage).
+#[test]
+fn skipped_unlit_codes_equal_a_brute_force_loop_exactly() {
+    let mut big = Config::uniform("big", 20, Round::HalfEven, Model::Phong, CoefSource::Paper);
+    big.input.frac = 5;
+    big.mul.frac = 6;
+    let u = |w, r, m, c| Config::uniform("u", w, r, m, c);
+    let cases = [
+        (
+            u(6, Round::Trunc, Model::Phong, CoefSource::Paper),
+            16,
+            1024,
+        ),
+        (
+            u(6, Round::HalfEven, Model::BlinnPhong, CoefSource::Exact),
+            16,
+            1024,
+        ),
+        (
+            u(8, Round::HalfEven, Model::Phong, CoefSource::Paper),
+            16,
+            40,
+        ),
+        (
+            u(10, Round::Ceil, Model::BlinnPhong, CoefSource::Exact),
+            16,
+            1024,
+        ),
+        (
+            u(9, Round::Trunc, Model::PhongModified, CoefSource::Exact),
+            16,
+            1024,
+        ),
+        (big, 16, 1024),
+        (
+            u(12, Round::HalfUp, Model::Phong, CoefSource::Classical),
+            30,
+            1024,
+        ),
+        (
+            u(16, Round::HalfEven, Model::Phong, CoefSource::Paper),
+            960,
+            1024,
+        ),
+        (u(16, Round::Trunc, Model::Phong, CoefSource::Paper), 16, 24),
+        (
+            u(24, Round::Trunc, Model::Phong, CoefSource::Paper),
+            1024,
+            1024,
+        ),
+        (
+            u(24, Round::HalfEven, Model::Phong, CoefSource::Paper),
+            100,
+            100,
+        ),
+    ];
+    for (c, n_lo, n_hi) in &cases {
+        let (n_lo, n_hi) = (*n_lo, *n_hi);
+        let name = format!("{:?} {n_lo}..={n_hi}", c);
+        let got = sweep::run_config(c, &spec(n_lo, n_hi, Mode::Exhaustive), Shard::ALL, &|_| {})
+            .unwrap()
+            .acc;
+        let mut want = brute_force_acc(c, n_lo, n_hi);
+        want.chunks = got.chunks.clone();
+        assert_eq!(got, want, "{name}");
+        // sharded (chunk boundaries inside the skipped range) == unsharded
+        let shards: Vec<_> = (0..3)
+            .map(|k| {
+                sweep::run(
+                    std::slice::from_ref(c),
+                    &spec(n_lo, n_hi, Mode::Exhaustive),
+                    Shard { k, of: 3 },
+                    &|_| {},
+                )
+                .unwrap()
+            })
+            .collect();
+        assert_eq!(sweep::merge(&shards).unwrap().configs[0].acc, got, "{name}");
     }
 }

@@ -50,6 +50,13 @@
 //! replace the running one; a statistic whose row maximum reaches
 //! [`crate::kernel::stats::EXACT_BELOW`] LSBs is redone with the scalar [`Stats::add`].
 //! The result is bit-identical to adding every sample with [`Stats::add`] (tested).
+//!
+//! Below a cutoff per n (under the first lit code, where f64 cs_16 is exactly 0 and
+//! cos^n · scale < 2^−30 LSB) the codes are not evaluated: they add exactly what an error of 0
+//! adds (count, exact, faithful; 0 to the sums, pairs without decrease, no energy), which the
+//! sweep adds in bulk. Only the maximum could differ, so [`run_config`] checks that every
+//! measured maximum lies above what a skipped sample can reach and otherwise reruns without
+//! skipping. Chunk boundaries are unchanged.
 
 mod stats;
 
@@ -442,7 +449,32 @@ struct Ctx {
     /// Whether the energy sums are exact (exhaustive, or sampled with the lit grid small
     /// enough: [`EXACT_ENERGY_LIMIT`]).
     energy_exact: bool,
+    /// Exhaustive mode: per n (index n − 16) the codes below which every sample is skipped
+    /// and added in bulk (see [`Ctx::with_skip_plan`]); empty: nothing is skipped.
+    cut: Vec<u64>,
 }
+
+/// What skipping did in a chunk (or a merge of chunks): whether any sample was skipped and
+/// whether a skipped region's neighbour code turned out lit (then the skip is not valid).
+#[derive(Debug, Clone, Copy, Default)]
+struct Skip {
+    any: bool,
+    bad: bool,
+}
+
+impl Skip {
+    fn or(self, o: Skip) -> Skip {
+        Skip {
+            any: self.any || o.any,
+            bad: self.bad || o.bad,
+        }
+    }
+}
+
+/// Every skipped sample's |error| vs cos^n (lobe and output) is below this many LSBs, so it
+/// adds exactly what an error of 0 adds to the counts and fixed-point sums
+/// (`trunc(e·2^24) = 0` needs |e| < 2^−24, `trunc(e²·2^16) = 0` needs |e| < 2^−8).
+const SKIP_TOL: f64 = 1.0 / (1u64 << 30) as f64;
 
 impl Ctx {
     fn new(p: &Pipeline, spec: &Spec) -> Ctx {
@@ -466,8 +498,72 @@ impl Ctx {
             model: cfg.model,
             lit: vec![],
             energy_exact: true,
+            cut: vec![],
         }
         .with_energy_plan()
+        .with_skip_plan()
+    }
+
+    /// Exhaustive mode: the skip cutoff per n. Below `cut(n)` every code x has
+    ///
+    /// 1. lobe = out = 0 (`cut ≤ first_lit(n)`; every stage is monotone, and the code
+    ///    `cut − 1` is evaluated as the row's left neighbour and checked to be 0);
+    /// 2. f64 cs_16 exactly 0: `1 − a·(1 − x·2^−F) ≤ 0` as the row computes it (a monotone
+    ///    predicate in x: every operation rounds monotonically), so `pow16` gives +0 and both
+    ///    cs_16 errors are exactly 0;
+    /// 3. `(x/2^F)^n · K ≤ SKIP_TOL / 2` with `K = max(2^F_lobe, |c(n)|·2^F_out)`: the computed
+    ///    cos^n (relative error ≤ 10⁻¹³, see the module docs) times either scale is below
+    ///    [`SKIP_TOL`], so both cos^n errors are in (−2^−30, 0] LSB: exact, faithful, and 0 in
+    ///    both fixed-point sums.
+    ///
+    /// Such a sample adds to every statistic what an error of 0 adds, except possibly to the
+    /// maximum; [`run_config`] checks that the measured maxima exceed what a skipped sample
+    /// can reach (and reruns without skipping otherwise), so the result is bit-identical.
+    fn with_skip_plan(mut self) -> Ctx {
+        if self.mode != Mode::Exhaustive {
+            return self;
+        }
+        let one = self.one;
+        let inv = 1.0 / one as f64;
+        self.cut = (N_MIN..=N_MAX)
+            .map(|n| {
+                if !(self.spec.n_lo..=self.spec.n_hi).contains(&n) {
+                    return 0;
+                }
+                let a = n as f64 / 16.0;
+                // smallest code with 1 − a·d > 0 (cs_16 > 0 from there on)
+                let cs_pos = |x: u64| 1.0 - a * (1.0 - x as f64 * inv) > 0.0;
+                let (mut lo, mut hi) = (0u64, one);
+                while lo < hi {
+                    let mid = lo + (hi - lo) / 2;
+                    if cs_pos(mid) {
+                        hi = mid;
+                    } else {
+                        lo = mid + 1;
+                    }
+                }
+                let cs_end = lo;
+                let c = self.coef[(n - N_MIN) as usize].abs();
+                let k = self.lobe_scale.max(c * self.out_scale);
+                if !k.is_finite() {
+                    return 0;
+                }
+                // x/2^F < xl ⇒ (x/2^F)^n · K < SKIP_TOL / 2 (up to ~10⁻¹² relative)
+                let xl = (((SKIP_TOL / 2.0).ln() - k.ln()) / n as f64).exp();
+                let cos_end = if xl.is_finite() && xl > 0.0 {
+                    ((xl * one as f64).floor() as u64).min(one)
+                } else {
+                    0
+                };
+                let hi = cs_end.min(cos_end);
+                if hi == 0 {
+                    0
+                } else {
+                    hi.min(self.p.first_lit(n))
+                }
+            })
+            .collect();
+        self
     }
 
     /// Decide whether a sampled sweep computes its energy exactly over the lit grid.
@@ -642,16 +738,29 @@ impl Batch {
 impl Ctx {
     /// An exhaustive chunk: codes `lo..hi` (plus `lo − 1` for the monotonicity pair) × n in
     /// `n_lo..=n_hi`, one kernel call and one vectorized row reduction per n.
-    fn block<O: Buf>(&self, acc: &mut Acc, lo: u64, hi: u64, n_lo: u32, n_hi: u32) {
+    ///
+    /// The codes below the skip cutoff ([`Ctx::with_skip_plan`]) of each n are not evaluated:
+    /// they are added in bulk as samples with error 0 (count, exact, faithful; lobe and output
+    /// 0, so no decrease and no energy). Each evaluated row starts one code before its first
+    /// evaluated code, for the monotonicity pair (and that code is checked to be unlit).
+    fn block<O: Buf>(&self, acc: &mut Acc, lo: u64, hi: u64, n_lo: u32, n_hi: u32) -> Skip {
         let inv = 1.0 / self.one as f64;
-        // index 0 is the previous code (lo − 1) when lo > 0
+        let cut = |n: u32| {
+            self.cut
+                .get((n - N_MIN) as usize)
+                .map_or(lo, |&c| c.clamp(lo, hi))
+        };
+        let g = (n_lo..=n_hi).map(cut).min().unwrap_or(lo);
+        // the previous code (lo − 1) when lo > 0: the first code of the unskipped row
         let start = lo.saturating_sub(1);
-        let len = (hi - start) as usize;
-        let first = (lo - start) as usize;
-        let x: Vec<O> = (start..hi).map(O::from_u64).collect();
-        let xf: Vec<f64> = (start..hi).map(|x| x as f64 * inv).collect();
+        // the buffers cover base..hi
+        let base = if g > lo { g - 1 } else { start };
+        let len = (hi - base) as usize;
+        let mut skip = Skip::default();
+        let x: Vec<O> = (base..hi).map(O::from_u64).collect();
+        let xf: Vec<f64> = (base..hi).map(|x| x as f64 * inv).collect();
         let d: Vec<f64> = xf.iter().map(|&x| 1.0 - x).collect();
-        let (hw_lo, hw_hi): (Vec<u32>, Vec<u32>) = (start..hi)
+        let (hw_lo, hw_hi): (Vec<u32>, Vec<u32>) = (base..hi)
             .map(|x| hw_split(self.model, x, self.one, self.p.f_in))
             .unzip();
         let n0 = n_lo as f64;
@@ -664,21 +773,41 @@ impl Ctx {
         let mut nb = vec![0u16; len];
         let (mut lobe, mut out) = (vec![O::default(); len], vec![O::default(); len]);
         for n in n_lo..=n_hi {
-            nb.fill(n as u16);
-            O::eval(&self.k, &x, &nb, nl, &mut lobe, &mut out);
+            let s = cut(n);
+            // the row: codes r0.. of the buffers; measured from `first`
+            let (r0, first) = if s > lo {
+                ((s - 1 - base) as usize, 1)
+            } else {
+                (0, (lo - base) as usize)
+            };
+            nb[r0..].fill(n as u16);
+            O::eval(
+                &self.k,
+                &x[r0..],
+                &nb[r0..],
+                nl.map(|v| &v[r0..]),
+                &mut lobe[r0..],
+                &mut out[r0..],
+            );
+            if s > lo {
+                skip.any = true;
+                skip.bad |= lobe[r0].to_u64() != 0 || out[r0].to_u64() != 0;
+            }
             let row = Row {
-                lobe: &lobe,
-                out: &out,
+                lobe: &lobe[r0..],
+                out: &out[r0..],
                 first,
-                d: &d,
-                cpow: &cpow,
-                hw_lo: &hw_lo,
-                hw_hi: &hw_hi,
+                d: &d[r0..],
+                cpow: &cpow[r0..],
+                hw_lo: &hw_lo[r0..],
+                hw_hi: &hw_hi[r0..],
                 a: n as f64 / 16.0,
                 c: self.coef[(n - N_MIN) as usize] * 1.0,
                 lobe_scale: self.lobe_scale,
                 out_scale: self.out_scale,
             };
+            let x0 = base + r0 as u64;
+            let rlen = len - r0;
             let mut rs = RowSums::default();
             self.k.row_sums(&row, &mut rs);
             let n16 = n as u16;
@@ -688,24 +817,31 @@ impl Ctx {
                 &mut acc.out_cs16,
                 &mut acc.out_cos_n,
             ];
+            let skipped = s - lo;
             for (k, st) in stats.into_iter().enumerate() {
                 if rs.err[k].max_abs() < EXACT_BELOW {
-                    merge_row(st, &rs.err[k], k, &row, start, n16, self.nl_one);
+                    merge_row(st, &rs.err[k], k, &row, x0, n16, self.nl_one);
                 } else {
                     // errors too large for the fast sums: the exact scalar definition
-                    for i in first..len {
-                        st.add(errors(&row, i)[k], start + i as u64, n16, self.nl_one);
+                    for i in first..rlen {
+                        st.add(errors(&row, i)[k], x0 + i as u64, n16, self.nl_one);
                     }
                 }
+                // the skipped codes: error 0 to within the sums' resolution
+                st.count += skipped;
+                st.exact += skipped;
+                st.faithful += skipped;
             }
             acc.albedo_sum[(n - N_MIN) as usize] += rs.albedo;
             acc.lobe_decreases += rs.lobe_dec;
             acc.out_decreases += rs.out_dec;
-            acc.pairs += (len - 1) as u64;
+            // every pair (x − 1, x) of start..hi; the skipped ones are (0, 0)
+            acc.pairs += hi - start - 1;
             for (c, &x) in cpow.iter_mut().zip(&xf) {
                 *c *= x;
             }
         }
+        skip
     }
 
     /// An exact-energy chunk of a sampled sweep: Σ out · w · half-cells over the lit codes of
@@ -766,13 +902,14 @@ impl Ctx {
             .add(of - c * cosn * self.out_scale, x, n16, nl);
     }
 
-    fn run_chunk(&self, chunk: Chunk) -> Acc {
+    fn run_chunk(&self, chunk: Chunk) -> (Acc, Skip) {
         let mut acc = Acc::default();
+        let mut skip = Skip::default();
         let has_nl = self.nl_one.is_some();
         let inv = 1.0 / self.one as f64;
         match chunk {
             Chunk::Block { lo, hi, n_lo, n_hi } => {
-                if self.k.eval_fits_u32() {
+                skip = if self.k.eval_fits_u32() {
                     self.block::<u32>(&mut acc, lo, hi, n_lo, n_hi)
                 } else {
                     self.block::<u64>(&mut acc, lo, hi, n_lo, n_hi)
@@ -878,8 +1015,45 @@ impl Ctx {
                 }
             }
         }
-        acc
+        (acc, skip)
     }
+
+    /// Run the chunks `range` and merge them.
+    fn run_range(
+        &self,
+        chunks: &[Chunk],
+        range: std::ops::Range<usize>,
+        progress: Progress,
+    ) -> (Acc, Skip) {
+        range
+            .into_par_iter()
+            .map(|i| {
+                let (mut a, s) = self.run_chunk(chunks[i]);
+                a.chunks.push(i as u32);
+                progress(1);
+                (a, s)
+            })
+            .reduce(
+                || (Acc::default(), Skip::default()),
+                |(mut a, sa), (b, sb)| {
+                    a.merge(&b);
+                    (a, sa.or(sb))
+                },
+            )
+    }
+}
+
+/// Whether a skipping run's result equals the unskipped one: no skipped region was lit, and
+/// every maximum is reached above what a skipped sample can reach (exactly 0 vs cs_16, below
+/// [`SKIP_TOL`] vs cos^n), so no skipped sample can be or tie the maximum. Counts and sums
+/// are equal by construction ([`Ctx::with_skip_plan`]).
+fn skip_is_exact(acc: &Acc, skip: Skip) -> bool {
+    !skip.bad
+        && (!skip.any
+            || (acc.lobe_cs16.max_lsb > 0.0
+                && acc.out_cs16.max_lsb > 0.0
+                && acc.lobe_cos_n.max_lsb > SKIP_TOL
+                && acc.out_cos_n.max_lsb > SKIP_TOL))
 }
 
 /// The result of sweeping one config (or one shard of it).
@@ -925,22 +1099,15 @@ pub fn run_config(
     progress: Progress,
 ) -> Result<ConfigRun> {
     let p = Pipeline::new(cfg)?;
-    let ctx = Ctx::new(&p, spec);
+    let mut ctx = Ctx::new(&p, spec);
     let chunks = ctx.chunks();
     let range = shard.range(chunks.len());
-    let acc = range
-        .clone()
-        .into_par_iter()
-        .map(|i| {
-            let mut a = ctx.run_chunk(chunks[i]);
-            a.chunks.push(i as u32);
-            progress(1);
-            a
-        })
-        .reduce(Acc::default, |mut a, b| {
-            a.merge(&b);
-            a
-        });
+    let (mut acc, skip) = ctx.run_range(&chunks, range.clone(), progress);
+    if !skip_is_exact(&acc, skip) {
+        // a skipped sample might hold a maximum (or the plan was wrong): redo without skipping
+        ctx.cut.clear();
+        acc = ctx.run_range(&chunks, range, &|_| {}).0;
+    }
     Ok(ConfigRun {
         config: p.config().clone(),
         mode: ctx.mode,
