@@ -444,3 +444,58 @@ fn skipped_unlit_codes_equal_a_brute_force_loop_exactly() {
         assert_eq!(sweep::merge(&shards).unwrap().configs[0].acc, got, "{name}");
     }
 }
+
+/// Rows whose output errors exceed the narrow fast path's 2^17 LSB take the wide exact path
+/// (fixed-point sums split into high and low parts) instead of the scalar fallback: against
+/// the brute-force loop, every accumulator equal, for a large coefficient with few input
+/// fraction bits (errors ≈ 2^20 LSB vs cs_16 and cos^n) and 24-bit configs vs cos^n at small
+/// and large n; the process-wide counters show the wide path was taken.
+#[test]
+fn wide_error_rows_equal_a_brute_force_loop_exactly() {
+    let mut big = Config::uniform("big", 20, Round::HalfEven, Model::Phong, CoefSource::Paper);
+    big.input.frac = 5;
+    big.mul.frac = 6;
+    let mut big_t = Config::uniform(
+        "big_t",
+        22,
+        Round::Trunc,
+        Model::BlinnPhong,
+        CoefSource::Exact,
+    );
+    big_t.input.frac = 6;
+    let u = |w, r, m, c| Config::uniform("u", w, r, m, c);
+    let cases = [
+        (big, 16, 1024),
+        (big_t, 16, 600),
+        (
+            u(24, Round::Trunc, Model::Phong, CoefSource::Paper),
+            1000,
+            1000,
+        ),
+        (
+            u(24, Round::HalfEven, Model::PhongModified, CoefSource::Exact),
+            300,
+            300,
+        ),
+    ];
+    let (wide0, _) = sweep::row_path_counts();
+    for (c, n_lo, n_hi) in &cases {
+        let (n_lo, n_hi) = (*n_lo, *n_hi);
+        let name = format!("{:?} {n_lo}..={n_hi}", c);
+        let (w0, _) = sweep::row_path_counts();
+        let got = sweep::run_config(c, &spec(n_lo, n_hi, Mode::Exhaustive), Shard::ALL, &|_| {})
+            .unwrap()
+            .acc;
+        let (w1, _) = sweep::row_path_counts();
+        let mut want = brute_force_acc(c, n_lo, n_hi);
+        want.chunks = got.chunks.clone();
+        assert_eq!(got, want, "{name}");
+        eprintln!(
+            "{name}: wide rows ≥ {}, max |e| out vs cos^n {} LSB",
+            w1 - w0,
+            want.out_cos_n.max_lsb
+        );
+    }
+    let (wide1, _) = sweep::row_path_counts();
+    assert!(wide1 > wide0, "no row took the wide path");
+}

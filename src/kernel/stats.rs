@@ -15,11 +15,23 @@ pub const SUM_SCALE: f64 = (1u64 << 24) as f64;
 /// Scale of the squared-error sums (LSB² × 2^16, truncated per sample); equal to
 /// `sweep::SQ_SCALE`.
 pub const SQ_SCALE: f64 = (1u64 << 16) as f64;
-/// The row's sums are exact only while every |error| is below this many LSBs (then
-/// `|trunc(e·2^24)| < 2^41` and `trunc(e²·2^16) < 2^50`, so the f64 → integer conversion by
-/// the 2^52 offset is exact and a row's u64 sums cannot overflow); callers redo a statistic
-/// of a row whose [`ErrRow::max_abs`] reaches it with the exact scalar definition.
+/// Below this many LSBs a block's sums take the narrow path: `|trunc(e·2^24)| < 2^41` and
+/// `trunc(e²·2^16) < 2^50`, so one f64 → integer conversion by the 2^52 offset per value is
+/// exact and a block's u64 sums cannot overflow. A block whose max |e| reaches it is summed
+/// again on the wide path (see [`WIDE_BELOW`]).
 pub const EXACT_BELOW: f64 = (1u64 << 17) as f64;
+/// The row's sums are exact only while every |error| is below this many LSBs: the wide path
+/// splits each per-sample integer `t = trunc(e·2^24)` (|t| < 2^57) and `q = trunc(e²·2^16)`
+/// (q < 2^82) into `hi·2^32 + lo` with `hi = trunc(t·2^−32)` (|hi| < 2^50) and
+/// `lo = t − hi·2^32` (|lo| < 2^32, same sign as t), both exact in f64 (power-of-two scaling
+/// of an integer ≥ 1 or 0; a correctly rounded difference whose exact value, an integer below
+/// 2^32, is representable), then converts each part by the 2^52 offset. The scalar
+/// definition's `as i64` does not saturate there (|t| < 2^63). Callers redo a statistic of a
+/// row whose [`ErrRow::max_abs`] reaches it (or is NaN) with the exact scalar definition.
+pub const WIDE_BELOW: f64 = (1u64 << 33) as f64;
+/// 2^32 and 2^−32 (exact power-of-two scalings).
+const P32: f64 = (1u64 << 32) as f64;
+const M32: f64 = 1.0 / P32;
 
 /// 1.5·2^52: `(v + M51).to_bits() − M51.to_bits() = v` for every integer |v| < 2^51.
 const M51: f64 = 6_755_399_441_055_744.0;
@@ -60,7 +72,7 @@ impl Sample for u64 {
 }
 
 /// One row's accumulators for one error (datapath − reference, in LSBs): exact while
-/// [`ErrRow::max_abs`] < [`EXACT_BELOW`].
+/// [`ErrRow::max_abs`] < [`WIDE_BELOW`].
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
 pub struct ErrRow {
     /// Samples with |e| ≤ ½.
@@ -68,11 +80,13 @@ pub struct ErrRow {
     /// Samples with |e| < 1.
     pub faithful: u64,
     /// Σ `trunc(e·2^24)`.
-    pub sum: i64,
+    pub sum: i128,
     /// Σ `trunc(e²·2^16)`.
-    pub sumsq: u64,
+    pub sumsq: u128,
     /// max |e| as its (monotone, since |e| ≥ 0) f64 bit pattern.
     pub max_bits: u64,
+    /// Blocks (of up to 256 samples) whose sums took the wide path (max |e| ≥ [`EXACT_BELOW`]).
+    pub wide_blocks: u64,
 }
 
 impl ErrRow {
@@ -164,13 +178,39 @@ fn reduce(acc: &mut ErrRow, e: &[f64]) {
     let m = e.len() as u64;
     acc.exact += ex;
     acc.faithful += fa;
-    acc.sum = acc
-        .sum
-        .wrapping_add(sb.wrapping_sub(m.wrapping_mul(M51.to_bits())) as i64);
-    acc.sumsq = acc
-        .sumsq
-        .wrapping_add(qb.wrapping_sub(m.wrapping_mul(M52.to_bits())));
     acc.max_bits = acc.max_bits.max(mx);
+    if mx < EXACT_BELOW.to_bits() {
+        acc.sum += sb.wrapping_sub(m.wrapping_mul(M51.to_bits())) as i64 as i128;
+        acc.sumsq += qb.wrapping_sub(m.wrapping_mul(M52.to_bits())) as u128;
+    } else {
+        // exact while mx < WIDE_BELOW (the caller checks the row's maximum)
+        reduce_wide(acc, e);
+    }
+}
+
+/// The sums of one block on the wide path: each integer split into `hi·2^32 + lo`, both parts
+/// converted exactly (see [`WIDE_BELOW`]); a block's part sums cannot overflow
+/// (256 · 2^50 < 2^63 for the high parts, 256 · 2^32 for the low ones).
+#[inline(always)]
+fn reduce_wide(acc: &mut ErrRow, e: &[f64]) {
+    let (mut sh, mut sl, mut qh, mut ql) = (0u64, 0u64, 0u64, 0u64);
+    for &e in e {
+        let t = (e * SUM_SCALE).trunc();
+        let th = (t * M32).trunc();
+        let tl = t - th * P32;
+        sh = sh.wrapping_add((th + M51).to_bits());
+        sl = sl.wrapping_add((tl + M51).to_bits());
+        let q = (e * e * SQ_SCALE).trunc();
+        let qhi = (q * M32).trunc();
+        let qlo = q - qhi * P32;
+        qh = qh.wrapping_add((qhi + M52).to_bits());
+        ql = ql.wrapping_add((qlo + M52).to_bits());
+    }
+    let m = e.len() as u64;
+    let s = |v: u64, off: f64| v.wrapping_sub(m.wrapping_mul(off.to_bits()));
+    acc.sum += ((s(sh, M51) as i64 as i128) << 32) + s(sl, M51) as i64 as i128;
+    acc.sumsq += ((s(qh, M52) as u128) << 32) + s(ql, M52) as u128;
+    acc.wide_blocks += 1;
 }
 
 pub(super) struct RowJob<'a, 'b, O> {

@@ -47,8 +47,11 @@
 //! sample (the f64 cs_16 is four squarings, cos^n one multiply per n), exact/faithful counts,
 //! integer sums, the maximum as a bit pattern, monotonicity and energy, all vectorized. The
 //! argmax is searched in a second scalar pass over the row only when the row's maximum can
-//! replace the running one; a statistic whose row maximum reaches
-//! [`crate::kernel::stats::EXACT_BELOW`] LSBs is redone with the scalar [`Stats::add`].
+//! replace the running one. A block of a row whose maximum reaches
+//! [`crate::kernel::stats::EXACT_BELOW`] (2^17) LSBs is summed again on a wide exact path
+//! (each fixed-point integer split into high and low 32-bit parts); a statistic whose row
+//! maximum reaches [`crate::kernel::stats::WIDE_BELOW`] (2^33) LSBs, or is NaN, is redone
+//! with the scalar [`Stats::add`].
 //! The result is bit-identical to adding every sample with [`Stats::add`] (tested).
 //!
 //! Below a cutoff per n (under the first lit code, where f64 cs_16 is exactly 0 and
@@ -647,7 +650,20 @@ impl Ctx {
     }
 }
 
-use crate::kernel::stats::{errors, pow16, ErrRow, Row, RowSums, Sample, EXACT_BELOW};
+use crate::kernel::stats::{errors, pow16, ErrRow, Row, RowSums, Sample, WIDE_BELOW};
+use std::sync::atomic::{AtomicU64, Ordering::Relaxed};
+
+/// Rows (per statistic) summed partly on the fast rows' wide path, and rows redone with the
+/// scalar [`Stats::add`] since their errors reach [`WIDE_BELOW`]; see [`row_path_counts`].
+static WIDE_ROWS: AtomicU64 = AtomicU64::new(0);
+static SCALAR_ROWS: AtomicU64 = AtomicU64::new(0);
+
+/// Process-wide counts of exhaustive rows (one per statistic) whose sums took the wide fast
+/// path, and of rows redone with the scalar per-sample definition (for tests and profiling).
+#[doc(hidden)]
+pub fn row_path_counts() -> (u64, u64) {
+    (WIDE_ROWS.load(Relaxed), SCALAR_ROWS.load(Relaxed))
+}
 
 /// Kernel storage for exhaustive blocks: u32 when every value fits, else u64.
 trait Buf: Sample + Default {
@@ -694,8 +710,8 @@ fn merge_row<O: Sample>(
     st.count += (row.lobe.len() - row.first) as u64;
     st.exact += er.exact;
     st.faithful += er.faithful;
-    st.sum += er.sum as i128;
-    st.sumsq += er.sumsq as u128;
+    st.sum += er.sum;
+    st.sumsq += er.sumsq;
     let m = er.max_abs();
     let better = match st.argmax {
         None => true,
@@ -839,9 +855,13 @@ impl Ctx {
             ];
             let skipped = s - lo;
             for (k, st) in stats.into_iter().enumerate() {
-                if rs.err[k].max_abs() < EXACT_BELOW {
+                if rs.err[k].max_abs() < WIDE_BELOW {
+                    if rs.err[k].wide_blocks > 0 {
+                        WIDE_ROWS.fetch_add(1, Relaxed);
+                    }
                     merge_row(st, &rs.err[k], k, &row, x0, n16, self.nl_one);
                 } else {
+                    SCALAR_ROWS.fetch_add(1, Relaxed);
                     // errors too large for the fast sums: the exact scalar definition
                     for i in first..rlen {
                         st.add(errors(&row, i)[k], x0 + i as u64, n16, self.nl_one);
