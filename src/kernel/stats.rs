@@ -85,6 +85,9 @@ pub struct ErrRow {
     pub sumsq: u128,
     /// max |e| as its (monotone, since |e| ≥ 0) f64 bit pattern.
     pub max_bits: u64,
+    /// Every sample of the row before this index has |e| below `max_bits` (the start of the
+    /// first block that raised the maximum; 0 if none did): where an argmax search can start.
+    pub max_from: usize,
     /// Blocks (of up to 256 samples) whose sums took the wide path (max |e| ≥ [`EXACT_BELOW`]).
     pub wide_blocks: u64,
 }
@@ -164,7 +167,7 @@ pub fn errors<O: Sample>(r: &Row<O>, i: usize) -> [f64; 4] {
 }
 
 #[inline(always)]
-fn reduce(acc: &mut ErrRow, e: &[f64]) {
+fn reduce(acc: &mut ErrRow, e: &[f64], start: usize) {
     let (mut ex, mut fa, mut sb, mut qb, mut mx) = (0u64, 0u64, 0u64, 0u64, 0u64);
     for &e in e {
         let a = e.abs();
@@ -178,7 +181,10 @@ fn reduce(acc: &mut ErrRow, e: &[f64]) {
     let m = e.len() as u64;
     acc.exact += ex;
     acc.faithful += fa;
-    acc.max_bits = acc.max_bits.max(mx);
+    if mx > acc.max_bits {
+        acc.max_bits = mx;
+        acc.max_from = start;
+    }
     if mx < EXACT_BELOW.to_bits() {
         acc.sum += sb.wrapping_sub(m.wrapping_mul(M51.to_bits())) as i64 as i128;
         acc.sumsq += qb.wrapping_sub(m.wrapping_mul(M52.to_bits())) as u128;
@@ -250,7 +256,7 @@ impl<O: Sample> Job for RowJob<'_, '_, O> {
                 e3[j] = of - r.c * cn * r.out_scale;
             }
             for (acc, ek) in res.err.iter_mut().zip(&e) {
-                reduce(acc, &ek[..m]);
+                reduce(acc, &ek[..m], start);
             }
             start += m;
         }

@@ -718,7 +718,8 @@ fn merge_row<O: Sample>(
         Some(am) => m > st.max_lsb || (m == st.max_lsb && am.n > n),
     };
     if better && row.first < row.lobe.len() {
-        let i = (row.first..row.lobe.len())
+        // the samples before `max_from` are below the maximum
+        let i = (row.first.max(er.max_from)..row.lobe.len())
             .find(|&i| errors(row, i)[k].abs().to_bits() == er.max_bits)
             .expect("the row maximum is one of its errors");
         let cand = ArgMax {
