@@ -1,18 +1,7 @@
 //! The command line: `glint eval` output and the one-line errors with exit status 2.
 
-use std::process::Command;
-
-fn glint(args: &[&str]) -> (i32, String, String) {
-    let o = Command::new(env!("CARGO_BIN_EXE_glint"))
-        .args(args)
-        .output()
-        .expect("run glint");
-    (
-        o.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&o.stdout).into_owned(),
-        String::from_utf8_lossy(&o.stderr).into_owned(),
-    )
-}
+mod common;
+use common::glint;
 
 #[test]
 fn eval_q16_json_has_stages_and_references() {

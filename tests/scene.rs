@@ -6,6 +6,8 @@ use glint::scene::{render, MaterialCounts, Render, Scene};
 use std::path::Path;
 use std::process::Command;
 
+mod common;
+
 fn scene(json: &str, cfg: Option<&str>) -> Scene {
     let ov = cfg.map(|c| Config::preset(c).unwrap());
     Scene::from_json(json, "test", Path::new("."), ov.as_ref()).unwrap()
@@ -93,15 +95,10 @@ fn zero_ks_evaluates_nothing_and_zero_channels_are_skipped() {
     assert_eq!(r.total().ks, 3 * p.stages.sq4 + 2 * rb.stages.sq4);
 }
 
+/// Exit status and stderr of the binary.
 fn glint(args: &[&str]) -> (i32, String) {
-    let o = Command::new(env!("CARGO_BIN_EXE_glint"))
-        .args(args)
-        .output()
-        .unwrap();
-    (
-        o.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&o.stderr).into_owned(),
-    )
+    let (code, _, err) = common::glint(args);
+    (code, err)
 }
 
 #[test]

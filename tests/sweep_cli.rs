@@ -2,19 +2,9 @@
 //! the unsharded report, bad input is one line with exit 2 and writes nothing.
 
 use std::path::{Path, PathBuf};
-use std::process::Command;
 
-fn glint(args: &[&str]) -> (i32, String, String) {
-    let o = Command::new(env!("CARGO_BIN_EXE_glint"))
-        .args(args)
-        .output()
-        .expect("run glint");
-    (
-        o.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&o.stdout).into_owned(),
-        String::from_utf8_lossy(&o.stderr).into_owned(),
-    )
-}
+mod common;
+use common::glint;
 
 fn tmp(name: &str) -> PathBuf {
     let d = std::env::temp_dir().join(format!("glint-sweep-cli-{}-{name}", std::process::id()));

@@ -1,10 +1,24 @@
-//! Strategies shared by the property tests: random datapath configs.
+//! Shared by the integration tests: running the binary, and random datapath configs.
 #![allow(dead_code)]
 
 use glint::datapath::{CoefMulSpec, CoefSource, Config, InputSpec, NlSpec, StageSpec};
 use glint::format::{Overflow, Round};
 use glint::reference::Model;
 use proptest::prelude::*;
+use std::process::Command;
+
+/// Run the `glint` binary: (exit status, stdout, stderr).
+pub fn glint(args: &[&str]) -> (i32, String, String) {
+    let o = Command::new(env!("CARGO_BIN_EXE_glint"))
+        .args(args)
+        .output()
+        .expect("run glint");
+    (
+        o.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&o.stdout).into_owned(),
+        String::from_utf8_lossy(&o.stderr).into_owned(),
+    )
+}
 
 /// Any rounding mode.
 pub fn round() -> impl Strategy<Value = Round> {
