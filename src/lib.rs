@@ -18,6 +18,7 @@
 pub mod datapath;
 pub mod error;
 pub mod format;
+pub mod hw;
 pub mod kernel;
 pub mod paper;
 pub mod reference;

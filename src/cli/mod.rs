@@ -7,6 +7,7 @@
 mod bench;
 mod check;
 mod eval;
+mod hw;
 mod merge;
 mod paper;
 mod render;
@@ -50,6 +51,8 @@ enum Cmd {
     Verify(verify::VerifyArgs),
     /// Regenerate committed vector sets from their manifests and compare (exit 1 if any differ).
     Check(check::CheckArgs),
+    /// Synthesize and place and route the RTL per config: LUTs, Fmax, latency (hw.json, hw.md).
+    Hw(hw::HwArgs),
 }
 
 /// Run the command line; returns the exit status.
@@ -101,6 +104,7 @@ pub fn main() -> i32 {
         Cmd::Vectors(a) => vectors::run(a),
         Cmd::Verify(a) => verify::run(a),
         Cmd::Check(a) => check::run(a),
+        Cmd::Hw(a) => hw::run(a),
     };
     match r {
         Ok(code) => code,
