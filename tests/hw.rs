@@ -71,7 +71,7 @@ fn yosys_generic_stat_and_transistors() {
             .unwrap_or_else(|| panic!("unexpected cell type {c} in the generic netlist"));
         sum += k * n;
     }
-    assert_eq!(s.transistors, Some(21550));
+    assert_eq!(s.transistors, Some(21518));
     assert_eq!(s.transistors, Some(sum));
 }
 
@@ -421,6 +421,17 @@ fn second_run_comes_from_the_cache() {
             std::fs::read(o2.path().join("logs/q8-ice40-hx8k").join(l)).unwrap()
         );
     }
+    // The same design under another name: cached, reported under its own name.
+    let logs = tempfile::tempdir().unwrap();
+    let mut opts = hw::Options::new(logs.path());
+    opts.cache_dir = Some(cache.path().to_path_buf());
+    let mut renamed = Config::preset("q8").unwrap();
+    renamed.name = "renamed".into();
+    let r = glint::hw::run_family(&[renamed], Target::Ice40Hx8k, &opts).unwrap();
+    assert!(r[0].cached);
+    assert_eq!(r[0].config, "renamed");
+    assert_eq!(r[0].lut4, first[0].lut4);
+    assert!(logs.path().join("renamed-ice40-hx8k/nextpnr.log").exists());
     // Another RTL (one changed byte in a source) is another key: the tools run again.
     let rtl = tempfile::tempdir().unwrap();
     for e in std::fs::read_dir(hw::default_rtl_dir()).unwrap() {
@@ -430,10 +441,7 @@ fn second_run_comes_from_the_cache() {
     let top = rtl.path().join("cs16_pipeline.v");
     let text = std::fs::read_to_string(&top).unwrap() + "\n// changed\n";
     std::fs::write(&top, text).unwrap();
-    let logs = tempfile::tempdir().unwrap();
-    let mut opts = hw::Options::new(logs.path());
     opts.rtl_dir = rtl.path().to_path_buf();
-    opts.cache_dir = Some(cache.path().to_path_buf());
     let fam = [Config::preset("q8").unwrap()];
     let r = glint::hw::run_family(&fam, Target::Ice40Hx8k, &opts).unwrap();
     assert!(!r[0].cached);

@@ -98,9 +98,10 @@ pub fn yosys_script(
         Target::Ecp5_25k => s.push_str(&format!("synth_ecp5 -top {TOP} -json {NETLIST}\n")),
         Target::Generic => {
             // Technology-neutral: flatten, turn every flip-flop with enable / reset into a plain
-            // D flip-flop plus gates, map the logic onto two-input gates and 2:1 muxes, and
-            // count CMOS transistors.
-            s.push_str(&format!("synth -flatten -top {TOP}\n"));
+            // D flip-flop plus gates, map the logic onto two-input gates and 2:1 muxes in one
+            // ABC pass (`-noabc` skips synth's own mapping onto its default gate set, which
+            // doubled the time for a 0.3 % smaller count at q16), count CMOS transistors.
+            s.push_str(&format!("synth -flatten -noabc -top {TOP}\n"));
             s.push_str("dfflegalize -cell $_DFF_P_ x\n");
             s.push_str("abc -g AND,NAND,OR,NOR,XOR,XNOR,MUX\n");
             s.push_str("opt_clean\n");

@@ -416,7 +416,9 @@ fn run_job(job: &Job, sources: &[(String, Vec<u8>)], opts: &Options) -> Result<H
         let _ = std::fs::remove_file(logs.join(l));
     }
     if let Some(cache) = &opts.cache_dir {
-        if let Some(r) = cache_get(&cache.join(&job.key), &logs)? {
+        if let Some(mut r) = cache_get(&cache.join(&job.key), &logs)? {
+            // The same design may have been stored under another config's name.
+            r.config = job.config.clone();
             return Ok(r);
         }
     }
