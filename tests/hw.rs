@@ -448,3 +448,94 @@ fn second_run_comes_from_the_cache() {
     assert_ne!(r[0].key, first[0].key);
     assert_eq!(r[0].lut4, first[0].lut4);
 }
+
+/// Fake tools (shell scripts) that print a version and write a given log: what glint does
+/// with output it cannot use, without the real tools.
+fn fake_tools(dir: &Path, yosys_log: &str, pnr_log: &str, pnr_exit: i32) {
+    use std::os::unix::fs::PermissionsExt;
+    let fix = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/hw");
+    let script = |version: &str, log: &str, exit: i32| {
+        format!(
+            "#!/bin/sh\ncase \"$1\" in -V|--version) echo '{version}'; exit 0;; esac\n\
+             while [ $# -gt 0 ]; do [ \"$1\" = -l ] && cp '{}' \"$2\"; shift; done\n\
+             echo '{{}}' > netlist.json\nexit {exit}\n",
+            fix.join(log).display()
+        )
+    };
+    for (name, text) in [
+        ("yosys", script("Yosys 0.0 (fake)", yosys_log, 0)),
+        (
+            "nextpnr-ice40",
+            script("nextpnr-ice40 (fake)", pnr_log, pnr_exit),
+        ),
+    ] {
+        let p = dir.join(name);
+        std::fs::write(&p, text).unwrap();
+        std::fs::set_permissions(&p, std::fs::Permissions::from_mode(0o755)).unwrap();
+    }
+}
+
+fn run_with_fakes(bin: &Path, out: &Path) -> (i32, String) {
+    let o = Command::new(env!("CARGO_BIN_EXE_glint"))
+        .args(["hw", "--config", "q8", "--no-cache", "--out"])
+        .arg(out)
+        .env("PATH", format!("{}:/usr/bin:/bin", bin.display()))
+        .output()
+        .unwrap();
+    (
+        o.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&o.stderr).into_owned(),
+    )
+}
+
+#[test]
+fn unusable_tool_output_is_one_clear_line() {
+    let bin = tempfile::tempdir().unwrap();
+    let out = tempfile::tempdir().unwrap();
+    // A Yosys log without statistics: names yosys, its version and the log.
+    fake_tools(bin.path(), "README.md", "ice40-q8-nextpnr.log", 0);
+    let (code, err) = run_with_fakes(bin.path(), out.path());
+    assert_eq!(code, 2, "{err}");
+    assert_eq!(err.lines().count(), 1, "{err}");
+    assert!(
+        err.contains("yosys (Yosys 0.0 (fake))")
+            && err.contains("no statistics block")
+            && err.contains("logs/q8-ice40-hx8k/yosys.log"),
+        "{err}"
+    );
+    assert!(!out.path().join("hw.json").exists());
+    // nextpnr failing for another reason than size: an error, not "does not fit".
+    fake_tools(bin.path(), "ice40-q8-yosys.log", "README.md", 1);
+    let (code, err) = run_with_fakes(bin.path(), out.path());
+    assert_eq!(code, 2, "{err}");
+    assert!(
+        err.contains("nextpnr-ice40 (nextpnr-ice40 (fake))") && err.contains("nextpnr.log"),
+        "{err}"
+    );
+    // nextpnr succeeding without a timing report: an error, not a silent zero.
+    let no_fmax = tempfile::tempdir().unwrap();
+    let text: String = fixture("ice40-q8-nextpnr.log")
+        .lines()
+        .filter(|l| !l.contains("Max frequency"))
+        .map(|l| format!("{l}\n"))
+        .collect();
+    let log = no_fmax.path().join("pnr.log");
+    std::fs::write(&log, text).unwrap();
+    fake_tools(bin.path(), "ice40-q8-yosys.log", log.to_str().unwrap(), 0);
+    let (code, err) = run_with_fakes(bin.path(), out.path());
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("Max frequency for clock"), "{err}");
+    // The same nextpnr log with a non-zero exit and the placer's error: fits = false.
+    fake_tools(
+        bin.path(),
+        "ice40-q8-yosys.log",
+        "ice40-q24-nextpnr-nofit.log",
+        1,
+    );
+    let (code, err) = run_with_fakes(bin.path(), out.path());
+    assert_eq!(code, 0, "{err}");
+    let r = results(out.path());
+    assert_eq!(r[0].fits, Some(false));
+    assert_eq!(r[0].fmax_mhz, None);
+    assert_eq!(r[0].lut4, Some(1089));
+}

@@ -683,31 +683,55 @@ fn opt<T: std::fmt::Display>(v: Option<T>) -> String {
     v.map_or_else(|| "–".to_string(), |v| v.to_string())
 }
 
+/// A Markdown table: a header (a leading `>` right-aligns the column) and rows.
+fn table(header: &[&str], rows: &[Vec<String>]) -> String {
+    let cells = |v: Vec<&str>| format!("| {} |\n", v.join(" | "));
+    let mut s = cells(header.iter().map(|h| h.trim_start_matches('>')).collect());
+    let align = |h: &&str| if h.starts_with('>') { "---:" } else { "---" };
+    s.push_str(&format!(
+        "|{}|\n",
+        header.iter().map(align).collect::<Vec<_>>().join("|")
+    ));
+    for r in rows {
+        s.push_str(&cells(r.iter().map(String::as_str).collect()));
+    }
+    s
+}
+
 /// `hw.md`: one table row per config.
 pub fn to_markdown(target: Target, results: &[HwResult]) -> String {
     let mut s = format!("# Hardware cost on {}\n\n", target.name());
+    let yes_no = |b: bool| if b { "yes" } else { "no" }.to_string();
     if target == Target::Generic {
         s.push_str(
-            "Yosys `synth -flatten`, flip-flops legalized to plain D flip-flops, logic mapped \
-             by ABC onto two-input gates and 2:1 muxes; transistors from `stat -tech cmos`; \
-             NAND2-eq = transistors / 4.\n\n",
+            "Yosys `synth -flatten -noabc`, flip-flops legalized to plain D flip-flops, logic \
+             mapped by ABC onto two-input gates and 2:1 muxes; transistors from \
+             `stat -tech cmos`; NAND2-eq = transistors / 4.\n\n",
         );
-        s.push_str(
-            "| config | gates | DFF | transistors | NAND2-eq | latency (cycles) | cached |\n",
-        );
-        s.push_str("|---|---:|---:|---:|---:|---:|---|\n");
-        for r in results {
-            s.push_str(&format!(
-                "| {} | {} | {} | {} | {} | {} | {} |\n",
-                r.config,
-                opt(r.gates),
-                opt(r.dff),
-                opt(r.transistors),
-                opt(r.nand2_eq.map(|v| format!("{v:.0}"))),
-                r.latency_cycles,
-                if r.cached { "yes" } else { "no" }
-            ));
-        }
+        let rows: Vec<Vec<String>> = results
+            .iter()
+            .map(|r| {
+                vec![
+                    r.config.clone(),
+                    opt(r.gates),
+                    opt(r.dff),
+                    opt(r.transistors),
+                    opt(r.nand2_eq.map(|v| format!("{v:.0}"))),
+                    r.latency_cycles.to_string(),
+                    yes_no(r.cached),
+                ]
+            })
+            .collect();
+        let h = [
+            "config",
+            ">gates",
+            ">DFF",
+            ">transistors",
+            ">NAND2-eq",
+            ">latency (cycles)",
+            "cached",
+        ];
+        s.push_str(&table(&h, &rows));
     } else {
         s.push_str(&format!(
             "Yosys + nextpnr, seed {}, clock target {} MHz; Fmax post-route; throughput one \
@@ -715,34 +739,51 @@ pub fn to_markdown(target: Target, results: &[HwResult]) -> String {
             flow::SEED,
             flow::FREQ_MHZ
         ));
-        s.push_str("| config | LUT4 | carry | DFF | DSP | BRAM | LCs | util. | fits | Fmax (MHz) | latency (cycles) | latency (ns) | Msamples/s | cached |\n");
-        s.push_str("|---|---:|---:|---:|---:|---:|---:|---:|---|---:|---:|---:|---:|---|\n");
-        for r in results {
-            s.push_str(&format!(
-                "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |\n",
-                r.config,
-                opt(r.lut4),
-                opt(r.carry),
-                opt(r.dff),
-                opt(r.dsp),
-                opt(r.bram),
-                match (r.lc_used, r.lc_total) {
-                    (Some(u), Some(t)) => format!("{u}/{t}"),
-                    _ => "–".into(),
-                },
-                opt(r.utilisation_pct.map(|v| format!("{v:.1} %"))),
-                match r.fits {
-                    Some(true) => "yes",
-                    Some(false) => "**no**",
-                    None => "–",
-                },
-                opt(r.fmax_mhz.map(|v| format!("{v:.2}"))),
-                r.latency_cycles,
-                opt(r.latency_ns.map(|v| format!("{v:.1}"))),
-                opt(r.throughput_sps.map(|v| format!("{:.2}", v / 1e6))),
-                if r.cached { "yes" } else { "no" }
-            ));
-        }
+        let rows: Vec<Vec<String>> = results
+            .iter()
+            .map(|r| {
+                vec![
+                    r.config.clone(),
+                    opt(r.lut4),
+                    opt(r.carry),
+                    opt(r.dff),
+                    opt(r.dsp),
+                    opt(r.bram),
+                    match (r.lc_used, r.lc_total) {
+                        (Some(u), Some(t)) => format!("{u}/{t}"),
+                        _ => "–".into(),
+                    },
+                    opt(r.utilisation_pct.map(|v| format!("{v:.1} %"))),
+                    match r.fits {
+                        Some(true) => "yes".into(),
+                        Some(false) => "**no**".into(),
+                        None => "–".into(),
+                    },
+                    opt(r.fmax_mhz.map(|v| format!("{v:.2}"))),
+                    r.latency_cycles.to_string(),
+                    opt(r.latency_ns.map(|v| format!("{v:.1}"))),
+                    opt(r.throughput_sps.map(|v| format!("{:.2}", v / 1e6))),
+                    yes_no(r.cached),
+                ]
+            })
+            .collect();
+        let h = [
+            "config",
+            ">LUT4",
+            ">carry",
+            ">DFF",
+            ">DSP",
+            ">BRAM",
+            ">LCs",
+            ">util.",
+            "fits",
+            ">Fmax (MHz)",
+            ">latency (cycles)",
+            ">latency (ns)",
+            ">Msamples/s",
+            "cached",
+        ];
+        s.push_str(&table(&h, &rows));
     }
     if let Some(r) = results.first() {
         s.push_str("\nTools: ");

@@ -13,7 +13,7 @@ use std::collections::BTreeMap;
 /// === cs16_pipeline ===
 ///
 ///    Number of wires:                575
-///    Number of cells:               1351
+///    Number of cells:               1268
 ///      SB_CARRY                      104
 ///      SB_DFF                         75
 ///      SB_LUT4                      1089
@@ -64,10 +64,10 @@ pub fn yosys_stat(log: &str, top: &str) -> Result<YosysStat, String> {
         if t.starts_with("Number of ") {
             continue;
         }
-        // Cell lines are indented further than "Number of ..." and read "<type> <count>".
+        // After "Number of cells:", the lines "<type> <count>" up to the first other line.
         let mut it = t.split_whitespace();
         match (in_cells, it.next(), it.next(), it.next()) {
-            (true, Some(name), Some(count), None) if line.starts_with("     ") => {
+            (true, Some(name), Some(count), None) => {
                 cells.insert(name.to_string(), number(count, line)?);
             }
             _ => break,
