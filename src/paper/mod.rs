@@ -1,0 +1,89 @@
+//! Reproduction of the paper's figures from the f64 reference alone (no fixed-point code).
+//!
+//! For each of the six models: the paper's coefficient, recomputed least-squares fits of the
+//! same linear form `(a·n + b)/(scale·π)` to the exact coefficient `1/(2π·Int_cs16(n))`, the
+//! residual of the paper's coefficient over n = 16..=1024 and whether it matches the paper's
+//! claimed maximum. Then the extrema of `Δ(θ, n) = cos^n θ − cs_16(θ, n)` for both clamps, a few
+//! further checkable statements of the paper, and a verdict for each.
+//!
+//! ```no_run
+//! let report = glint::paper::reproduce();
+//! println!("{}", report.to_markdown());
+//! glint::paper::write(std::path::Path::new("out")).unwrap();
+//! ```
+
+mod claims;
+mod coef;
+mod delta;
+mod fit;
+mod render;
+
+// The exponent range lives in `datapath`; re-exported so `glint::paper::N_MIN` still resolves.
+pub use crate::datapath::{N_MAX, N_MIN};
+pub use claims::Claim;
+pub use coef::{paper_claim_max_res, ModelReport, RES_FACTOR};
+pub use delta::{
+    delta, At, DeltaRange, DeltaReport, CLAIM_DELTA_MAX, CLAIM_DELTA_MIN, DELTA_REL_TOL,
+};
+pub use fit::{Ab, Coef, Fit, Range};
+
+use crate::reference::Model;
+use serde::Serialize;
+use std::path::Path;
+
+/// Everything [`reproduce`] computes.
+#[derive(Debug, Clone, Serialize)]
+pub struct PaperReport {
+    /// Exponent range `[16, 1024]`.
+    pub n_range: [u32; 2],
+    /// The verdict rules.
+    pub rules: Vec<String>,
+    /// One entry per model, in the paper's order.
+    pub models: Vec<ModelReport>,
+    /// The Δ(θ, n) extrema.
+    pub delta: DeltaReport,
+    /// Every checked statement.
+    pub claims: Vec<Claim>,
+}
+
+/// The paper's exponent range, n = 16..=1024.
+fn ns() -> impl Iterator<Item = u32> {
+    N_MIN..=N_MAX
+}
+
+/// Three significant digits, exponent notation.
+fn e3(x: f64) -> String {
+    format!("{x:.3e}")
+}
+
+/// Compute everything. Runs in well under a second in a release build.
+pub fn reproduce() -> PaperReport {
+    let models: Vec<ModelReport> = Model::ALL.iter().map(|&m| coef::model_report(m)).collect();
+    let pert = delta::clamp_perturbation_sup();
+    let delta = delta::report(pert);
+    let claims = claims::all(&models, &delta, pert);
+    PaperReport {
+        n_range: [N_MIN, N_MAX],
+        rules: claims::rules(),
+        models,
+        delta,
+        claims,
+    }
+}
+
+fn write_atomic(path: &Path, contents: &str) -> std::io::Result<()> {
+    let mut tmp = path.as_os_str().to_owned();
+    tmp.push(".tmp");
+    std::fs::write(&tmp, contents)?;
+    std::fs::rename(&tmp, path)
+}
+
+/// Compute the report and write `paper.json` and `paper.md` into `dir` (created if missing),
+/// each atomically (`NAME.tmp`, then rename).
+pub fn write(dir: &Path) -> std::io::Result<()> {
+    let report = reproduce();
+    std::fs::create_dir_all(dir)?;
+    let json = serde_json::to_string_pretty(&report).map_err(std::io::Error::other)?;
+    write_atomic(&dir.join("paper.json"), &json)?;
+    write_atomic(&dir.join("paper.md"), &report.to_markdown())
+}
