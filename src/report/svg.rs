@@ -1,6 +1,6 @@
 //! Hand-written SVG line and scatter charts (no plotting dependency).
 
-use super::Report;
+use super::{ConfigReport, Report};
 use crate::datapath::Pipeline;
 use crate::kernel::Kernel;
 use crate::reference::cs16;
@@ -28,34 +28,164 @@ fn esc(s: &str) -> String {
         .replace('>', "&gt;")
 }
 
+/// A point a chart can place: finite, and positive on a log axis.
+fn plottable(p: &(f64, f64), log_y: bool) -> bool {
+    p.0.is_finite() && p.1.is_finite() && (!log_y || p.1 > 0.0)
+}
+
+/// The data ranges of a chart and the mapping to pixels (the y range in log10 on a log axis).
+struct Frame {
+    log_y: bool,
+    x0: f64,
+    x1: f64,
+    y0: f64,
+    y1: f64,
+}
+
+impl Frame {
+    /// The range of every plottable point (whole decades on a log axis; never empty).
+    fn new(series: &[Series], log_y: bool) -> Frame {
+        let mut f = Frame {
+            log_y,
+            x0: f64::MAX,
+            x1: f64::MIN,
+            y0: f64::MAX,
+            y1: f64::MIN,
+        };
+        let pts = series
+            .iter()
+            .flat_map(|s| s.pts.iter())
+            .filter(|p| plottable(p, log_y));
+        for &(x, y) in pts {
+            f.x0 = f.x0.min(x);
+            f.x1 = f.x1.max(x);
+            f.y0 = f.y0.min(f.ty(y));
+            f.y1 = f.y1.max(f.ty(y));
+        }
+        if f.x0 > f.x1 {
+            (f.x0, f.x1, f.y0, f.y1) = (0.0, 1.0, 0.0, 1.0);
+        }
+        if log_y {
+            f.y0 = f.y0.floor();
+            f.y1 = f.y1.ceil();
+        }
+        if f.x1 - f.x0 < 1e-300 {
+            f.x1 = f.x0 + 1.0;
+        }
+        if f.y1 - f.y0 < 1e-300 {
+            f.y1 = f.y0 + 1.0;
+        }
+        f
+    }
+
+    /// A data y on the axis scale.
+    fn ty(&self, v: f64) -> f64 {
+        if self.log_y {
+            v.max(1e-300).log10()
+        } else {
+            v
+        }
+    }
+
+    fn px(&self, x: f64) -> f64 {
+        L + (x - self.x0) / (self.x1 - self.x0) * (W - L - R)
+    }
+
+    fn py(&self, y: f64) -> f64 {
+        H - B - (self.ty(y) - self.y0) / (self.y1 - self.y0) * (H - T - B)
+    }
+
+    /// The y grid lines and labels (decades on a log axis, else six even steps).
+    fn write_y_ticks(&self, s: &mut String) {
+        let (y0, y1) = (self.y0, self.y1);
+        let yt: Vec<f64> = if self.log_y {
+            (y0 as i32..=y1 as i32).map(|e| e as f64).collect()
+        } else {
+            (0..=5).map(|i| y0 + (y1 - y0) * i as f64 / 5.0).collect()
+        };
+        for t in yt {
+            let y = H - B - (t - y0) / (y1 - y0) * (H - T - B);
+            let label = if self.log_y {
+                format!("1e{}", t as i32)
+            } else {
+                format!("{t:.3}")
+            };
+            let _ = writeln!(
+                s,
+                r##"<line x1="{L}" x2="{}" y1="{y:.1}" y2="{y:.1}" stroke="#ddd"/><text x="{}" y="{:.1}" text-anchor="end">{label}</text>"##,
+                W - R,
+                L - 6.0,
+                y + 4.0
+            );
+        }
+    }
+
+    /// The x grid lines and labels (six even steps).
+    fn write_x_ticks(&self, s: &mut String) {
+        let (x0, x1) = (self.x0, self.x1);
+        for i in 0..=5 {
+            let t = x0 + (x1 - x0) * i as f64 / 5.0;
+            let x = self.px(t);
+            let _ = writeln!(
+                s,
+                r##"<line x1="{x:.1}" x2="{x:.1}" y1="{T}" y2="{}" stroke="#eee"/><text x="{x:.1}" y="{}" text-anchor="middle">{}</text>"##,
+                H - B,
+                H - B + 16.0,
+                if (x1 - x0).abs() >= 10.0 {
+                    format!("{t:.0}")
+                } else {
+                    format!("{t:.3}")
+                }
+            );
+        }
+    }
+
+    /// Series `i`: a polyline (when `line`), its points (scatter, or lines of ≤ 64 points) and
+    /// its legend entry.
+    fn write_series(&self, s: &mut String, i: usize, se: &Series) {
+        let c = COLORS[i % COLORS.len()];
+        let p: Vec<(f64, f64)> = se
+            .pts
+            .iter()
+            .copied()
+            .filter(|p| plottable(p, self.log_y))
+            .collect();
+        if se.line && p.len() > 1 {
+            let d: Vec<String> = p
+                .iter()
+                .map(|&(x, y)| format!("{:.1},{:.1}", self.px(x), self.py(y)))
+                .collect();
+            let _ = writeln!(
+                s,
+                r#"<polyline fill="none" stroke="{c}" stroke-width="1.5" points="{}"/>"#,
+                d.join(" ")
+            );
+        }
+        if !se.line || p.len() <= 64 {
+            for &(x, y) in &p {
+                let _ = writeln!(
+                    s,
+                    r#"<circle cx="{:.1}" cy="{:.1}" r="3" fill="{c}"/>"#,
+                    self.px(x),
+                    self.py(y)
+                );
+            }
+        }
+        let ly = T + 16.0 + 18.0 * i as f64;
+        let _ = writeln!(
+            s,
+            r#"<rect x="{}" y="{}" width="12" height="12" fill="{c}"/><text x="{}" y="{}">{}</text>"#,
+            W - R + 10.0,
+            ly - 10.0,
+            W - R + 28.0,
+            ly,
+            esc(&se.name)
+        );
+    }
+}
+
 fn chart(title: &str, xl: &str, yl: &str, log_y: bool, series: &[Series]) -> String {
-    let ty = |v: f64| if log_y { v.max(1e-300).log10() } else { v };
-    let pts = series
-        .iter()
-        .flat_map(|s| s.pts.iter())
-        .filter(|p| p.0.is_finite() && p.1.is_finite() && (!log_y || p.1 > 0.0));
-    let (mut x0, mut x1, mut y0, mut y1) = (f64::MAX, f64::MIN, f64::MAX, f64::MIN);
-    for &(x, y) in pts {
-        x0 = x0.min(x);
-        x1 = x1.max(x);
-        y0 = y0.min(ty(y));
-        y1 = y1.max(ty(y));
-    }
-    if x0 > x1 {
-        (x0, x1, y0, y1) = (0.0, 1.0, 0.0, 1.0);
-    }
-    if log_y {
-        y0 = y0.floor();
-        y1 = y1.ceil();
-    }
-    if x1 - x0 < 1e-300 {
-        x1 = x0 + 1.0;
-    }
-    if y1 - y0 < 1e-300 {
-        y1 = y0 + 1.0;
-    }
-    let px = |x: f64| L + (x - x0) / (x1 - x0) * (W - L - R);
-    let py = |y: f64| H - B - (ty(y) - y0) / (y1 - y0) * (H - T - B);
+    let f = Frame::new(series, log_y);
     let mut s = String::new();
     let _ = writeln!(
         s,
@@ -74,42 +204,8 @@ fn chart(title: &str, xl: &str, yl: &str, log_y: bool, series: &[Series]) -> Str
         W - L - R,
         H - T - B
     );
-    // y ticks
-    let yt: Vec<f64> = if log_y {
-        (y0 as i32..=y1 as i32).map(|e| e as f64).collect()
-    } else {
-        (0..=5).map(|i| y0 + (y1 - y0) * i as f64 / 5.0).collect()
-    };
-    for t in yt {
-        let y = H - B - (t - y0) / (y1 - y0) * (H - T - B);
-        let label = if log_y {
-            format!("1e{}", t as i32)
-        } else {
-            format!("{t:.3}")
-        };
-        let _ = writeln!(
-            s,
-            r##"<line x1="{L}" x2="{}" y1="{y:.1}" y2="{y:.1}" stroke="#ddd"/><text x="{}" y="{:.1}" text-anchor="end">{label}</text>"##,
-            W - R,
-            L - 6.0,
-            y + 4.0
-        );
-    }
-    for i in 0..=5 {
-        let t = x0 + (x1 - x0) * i as f64 / 5.0;
-        let x = px(t);
-        let _ = writeln!(
-            s,
-            r##"<line x1="{x:.1}" x2="{x:.1}" y1="{T}" y2="{}" stroke="#eee"/><text x="{x:.1}" y="{}" text-anchor="middle">{}</text>"##,
-            H - B,
-            H - B + 16.0,
-            if (x1 - x0).abs() >= 10.0 {
-                format!("{t:.0}")
-            } else {
-                format!("{t:.3}")
-            }
-        );
-    }
+    f.write_y_ticks(&mut s);
+    f.write_x_ticks(&mut s);
     let _ = writeln!(
         s,
         r#"<text x="{}" y="{}" text-anchor="middle">{}</text>"#,
@@ -125,44 +221,7 @@ fn chart(title: &str, xl: &str, yl: &str, log_y: bool, series: &[Series]) -> Str
         esc(yl)
     );
     for (i, se) in series.iter().enumerate() {
-        let c = COLORS[i % COLORS.len()];
-        let p: Vec<(f64, f64)> = se
-            .pts
-            .iter()
-            .copied()
-            .filter(|p| p.0.is_finite() && p.1.is_finite() && (!log_y || p.1 > 0.0))
-            .collect();
-        if se.line && p.len() > 1 {
-            let d: Vec<String> = p
-                .iter()
-                .map(|&(x, y)| format!("{:.1},{:.1}", px(x), py(y)))
-                .collect();
-            let _ = writeln!(
-                s,
-                r#"<polyline fill="none" stroke="{c}" stroke-width="1.5" points="{}"/>"#,
-                d.join(" ")
-            );
-        }
-        if !se.line || p.len() <= 64 {
-            for &(x, y) in &p {
-                let _ = writeln!(
-                    s,
-                    r#"<circle cx="{:.1}" cy="{:.1}" r="3" fill="{c}"/>"#,
-                    px(x),
-                    py(y)
-                );
-            }
-        }
-        let ly = T + 16.0 + 18.0 * i as f64;
-        let _ = writeln!(
-            s,
-            r#"<rect x="{}" y="{}" width="12" height="12" fill="{c}"/><text x="{}" y="{}">{}</text>"#,
-            W - R + 10.0,
-            ly - 10.0,
-            W - R + 28.0,
-            ly,
-            esc(&se.name)
-        );
+        f.write_series(&mut s, i, se);
     }
     s.push_str("</svg>\n");
     s
@@ -170,103 +229,103 @@ fn chart(title: &str, xl: &str, yl: &str, log_y: bool, series: &[Series]) -> Str
 
 /// The three plots: (file name, SVG text).
 pub(super) fn plots(r: &Report) -> Vec<(String, String)> {
-    let mut out = vec![];
-    // 1. max error vs width per rounding
+    let mut out = vec![("max_error_vs_width.svg".into(), width_plot(r))];
+    if let Some(svg) = error_over_x_plot(r) {
+        out.push(("error_over_x.svg".into(), svg));
+    }
+    out.push(("accuracy_cost.svg".into(), cost_plot(r)));
+    out
+}
+
+/// `f(config)` against width for the configs of one rounding, sorted by width.
+fn by_width(r: &Report, rounding: &str, f: impl Fn(&ConfigReport) -> f64) -> Vec<(f64, f64)> {
+    let mut pts: Vec<(f64, f64)> = r
+        .configs
+        .iter()
+        .filter(|c| c.rounding == rounding)
+        .map(|c| (c.width as f64, f(c)))
+        .collect();
+    pts.sort_by(|a, b| a.0.total_cmp(&b.0));
+    pts
+}
+
+/// Plot 1: max error vs width per rounding, measured and bound (log).
+fn width_plot(r: &Report) -> String {
     let mut rounds: Vec<String> = r.configs.iter().map(|c| c.rounding.clone()).collect();
     rounds.sort();
     rounds.dedup();
     let mut series: Vec<Series> = rounds
         .iter()
-        .map(|rd| {
-            let mut pts: Vec<(f64, f64)> = r
-                .configs
-                .iter()
-                .filter(|c| &c.rounding == rd)
-                .map(|c| (c.width as f64, c.vs_cs16.max_abs))
-                .collect();
-            pts.sort_by(|a, b| a.0.total_cmp(&b.0));
-            Series {
-                name: format!("{rd} (measured)"),
-                pts,
-                line: true,
-            }
+        .map(|rd| Series {
+            name: format!("{rd} (measured)"),
+            pts: by_width(r, rd, |c| c.vs_cs16.max_abs),
+            line: true,
         })
         .collect();
-    for rd in &rounds {
-        let mut pts: Vec<(f64, f64)> = r
-            .configs
-            .iter()
-            .filter(|c| &c.rounding == rd)
-            .map(|c| (c.width as f64, c.bound))
-            .collect();
-        pts.sort_by(|a, b| a.0.total_cmp(&b.0));
-        series.push(Series {
-            name: format!("{rd} (bound)"),
-            pts,
-            line: true,
-        });
-    }
-    out.push((
-        "max_error_vs_width.svg".into(),
-        chart(
-            "Max |lobe − cs16| vs width",
-            "width (fraction bits)",
-            "max abs error (log)",
-            true,
-            &series,
-        ),
-    ));
+    series.extend(rounds.iter().map(|rd| Series {
+        name: format!("{rd} (bound)"),
+        pts: by_width(r, rd, |c| c.bound),
+        line: true,
+    }));
+    chart(
+        "Max |lobe − cs16| vs width",
+        "width (fraction bits)",
+        "max abs error (log)",
+        true,
+        &series,
+    )
+}
 
-    // 2. error over x at the worst n of the worst config (in LSBs of the lobe)
-    if let Some(c) = r
+/// Plot 2: the error over x at the worst n of the worst config (in LSBs of the lobe), when
+/// that config has a worst input and builds.
+fn error_over_x_plot(r: &Report) -> Option<String> {
+    let c = r
         .configs
         .iter()
-        .max_by(|a, b| a.vs_cs16.max_lsb.total_cmp(&b.vs_cs16.max_lsb))
-    {
-        if let (Some(w), Ok(p)) = (&c.vs_cs16.argmax, Pipeline::new(&c.config)) {
-            let n = w.n as u32;
-            let one = 1u64 << p.f_in;
-            let lo = p.first_lit(n).saturating_sub(1);
-            let step = ((one - lo) / 2048).max(1);
-            let xs: Vec<u64> = (lo..=one).step_by(step as usize).collect();
-            let k = Kernel::new(&p);
-            let nv = vec![n as u16; xs.len()];
-            let nl = vec![p.nl.as_ref().map_or(0, |s| 1u64 << s.input_frac); xs.len()];
-            let (mut lobe, mut o) = (vec![0; xs.len()], vec![0; xs.len()]);
-            k.eval(
-                &xs,
-                &nv,
-                p.nl.is_some().then_some(&nl[..]),
-                &mut lobe,
-                &mut o,
-            );
-            let sc = (p.lobe_format().frac as f64).exp2();
-            let pts = xs
-                .iter()
-                .zip(&lobe)
-                .map(|(&x, &l)| {
-                    let xf = x as f64 / one as f64;
-                    (xf, l as f64 - cs16(xf, n as f64) * sc)
-                })
-                .collect();
-            out.push((
-                "error_over_x.svg".into(),
-                chart(
-                    &format!("{}: lobe − cs16 over x at n = {n}", c.name),
-                    "x",
-                    "error (lobe LSBs)",
-                    false,
-                    &[Series {
-                        name: format!("n = {n}"),
-                        pts,
-                        line: true,
-                    }],
-                ),
-            ));
-        }
-    }
+        .max_by(|a, b| a.vs_cs16.max_lsb.total_cmp(&b.vs_cs16.max_lsb))?;
+    let (Some(w), Ok(p)) = (&c.vs_cs16.argmax, Pipeline::new(&c.config)) else {
+        return None;
+    };
+    let n = w.n as u32;
+    let one = 1u64 << p.f_in;
+    let lo = p.first_lit(n).saturating_sub(1);
+    let step = ((one - lo) / 2048).max(1);
+    let xs: Vec<u64> = (lo..=one).step_by(step as usize).collect();
+    let k = Kernel::new(&p);
+    let nv = vec![n as u16; xs.len()];
+    let nl = vec![p.nl.as_ref().map_or(0, |s| 1u64 << s.input_frac); xs.len()];
+    let (mut lobe, mut o) = (vec![0; xs.len()], vec![0; xs.len()]);
+    k.eval(
+        &xs,
+        &nv,
+        p.nl.is_some().then_some(&nl[..]),
+        &mut lobe,
+        &mut o,
+    );
+    let sc = (p.lobe_format().frac as f64).exp2();
+    let pts = xs
+        .iter()
+        .zip(&lobe)
+        .map(|(&x, &l)| {
+            let xf = x as f64 / one as f64;
+            (xf, l as f64 - cs16(xf, n as f64) * sc)
+        })
+        .collect();
+    Some(chart(
+        &format!("{}: lobe − cs16 over x at n = {n}", c.name),
+        "x",
+        "error (lobe LSBs)",
+        false,
+        &[Series {
+            name: format!("n = {n}"),
+            pts,
+            line: true,
+        }],
+    ))
+}
 
-    // 3. accuracy–cost front
+/// Plot 3: the accuracy–cost front: max error against ns per sample, with the Pareto front.
+fn cost_plot(r: &Report) -> String {
     let pts: Vec<(f64, f64)> = r
         .configs
         .iter()
@@ -282,26 +341,22 @@ pub(super) fn plots(r: &Report) -> Vec<(String, String)> {
             front.push(p);
         }
     }
-    out.push((
-        "accuracy_cost.svg".into(),
-        chart(
-            "Accuracy vs simulation cost",
-            "ns per sample (1 thread)",
-            "max abs lobe error (log)",
-            true,
-            &[
-                Series {
-                    name: "configs".into(),
-                    pts,
-                    line: false,
-                },
-                Series {
-                    name: "Pareto front".into(),
-                    pts: front,
-                    line: true,
-                },
-            ],
-        ),
-    ));
-    out
+    chart(
+        "Accuracy vs simulation cost",
+        "ns per sample (1 thread)",
+        "max abs lobe error (log)",
+        true,
+        &[
+            Series {
+                name: "configs".into(),
+                pts,
+                line: false,
+            },
+            Series {
+                name: "Pareto front".into(),
+                pts: front,
+                line: true,
+            },
+        ],
+    )
 }
