@@ -13,10 +13,10 @@ use std::time::Instant;
 
 /// The default family's widths.
 pub const WIDTHS: [u32; 5] = [8, 12, 16, 20, 24];
-/// The report sweeps exhaustively up to this many samples per config (the sweep issue's rule:
-/// q8, q12, q16 and q20 = 1.06·10⁹ samples), and samples the wider ones (2^24 stratified
-/// samples plus the hard cases; their energy is still exact over the lit grid, see
-/// [`glint::sweep::EXACT_ENERGY_LIMIT`]).
+/// The report sweeps exhaustively up to this many samples per config (the sweep's own rule,
+/// codes × n ≤ 2³⁰: q8, q12, q16 and q20 = 1.06·10⁹ samples), and samples the wider ones
+/// (2^24 stratified samples plus the hard cases; their energy is still exact over the lit
+/// grid, see [`glint::sweep::EXACT_ENERGY_LIMIT`]).
 pub const REPORT_EXHAUSTIVE_LIMIT: u64 = glint::sweep::EXHAUSTIVE_LIMIT;
 /// The energy table's widths (its full-grid evaluation grows with 2^width).
 pub const ENERGY_WIDTHS: [u32; 3] = [8, 12, 16];
