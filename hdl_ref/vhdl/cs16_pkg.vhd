@@ -41,8 +41,9 @@ package cs16_pkg is
     -- The exact product a * b with the range fixed_pkg's "*" gives it,
     -- ufixed(a'high + b'high + 1 downto a'low + b'low), computed on 15-bit limbs with integer
     -- multiplies. The same bits as "*"; it is here for simulation speed only: GHDL's
-    -- numeric_std multiply, which "*" calls, adds bit by bit, and the limb form runs the
-    -- datapath 1.4 to 3.6 times faster under GHDL (README.md). Synthesizes to a multiplier.
+    -- numeric_std multiply, which "*" calls, adds bit by bit; with "*" the datapath took
+    -- 1.7 (8 bits) to 6.1 (48 bits) times the CPU time under GHDL (README.md).
+    -- Synthesizes to a multiplier; tb_cs16_mul checks it against "*".
     function mul(a, b : ufixed) return ufixed;
 
     -- T_t(a) of docs/datapath.md ("Truncated squarers"): the square of a = UQ1.P (a < 1.0)
