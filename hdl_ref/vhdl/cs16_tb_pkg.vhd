@@ -17,6 +17,17 @@ package cs16_tb_pkg is
                               vec : out std_logic_vector; got : out boolean;
                               err : inout line);
 
+    -- Opens the vector file `name`; ok = false (and an error line) when COUNT < 1 or the file
+    -- cannot be opened.
+    procedure open_vectors(file f : text; name : string; count : natural; ok : out boolean);
+
+    -- The end of a run: an error line when the file held fewer than `count` vectors (unless
+    -- the run broke off with its own error), the summary "P passed, F failed" with
+    -- F = count - passed (at least 1 when broken), and std.env.stop(1) (exit status 1) on any
+    -- failure. On success it returns; the caller then stops its clock and waits, so that the
+    -- simulation ends with exit status 0 and the summary as its last line.
+    procedure finish(name : string; count, sent, passed : natural; broken : boolean);
+
     -- "0x" & the hex digits of v
     function hex(v : std_logic_vector) return string;
 
@@ -98,6 +109,38 @@ package body cs16_tb_pkg is
             end if;
         end loop;
     end procedure read_hex_vector;
+
+    procedure open_vectors(file f : text; name : string; count : natural; ok : out boolean) is
+        variable status : file_open_status;
+    begin
+        ok := false;
+        if count < 1 then
+            print("error: COUNT must be at least 1");
+            return;
+        end if;
+        file_open(status, f, name, read_mode);
+        if status /= open_ok then
+            print("error: cannot open the vector file " & name);
+            return;
+        end if;
+        ok := true;
+    end procedure open_vectors;
+
+    procedure finish(name : string; count, sent, passed : natural; broken : boolean) is
+        variable failed : natural := count - passed;
+    begin
+        if sent < count and not broken then
+            print("error: the vector file " & name & " holds " & integer'image(sent) &
+                  " vectors, fewer than COUNT = " & integer'image(count));
+        end if;
+        if broken and failed = 0 then
+            failed := 1;
+        end if;
+        print(integer'image(passed) & " passed, " & integer'image(failed) & " failed");
+        if failed /= 0 then
+            std.env.stop(1);
+        end if;
+    end procedure finish;
 
     function hex(v : std_logic_vector) return string is
     begin

@@ -131,7 +131,6 @@ begin
         type queue_t is array (0 to QSIZE - 1) of entry_t;
 
         file     vf       : text;
-        variable status   : file_open_status;
         variable o        : line;
         variable queue    : queue_t;
         variable head     : natural := 0;
@@ -141,7 +140,6 @@ begin
         variable sent     : natural := 0;
         variable passed   : natural := 0;
         variable mism     : natural := 0;          -- wrong or late answers
-        variable failed   : natural;
         variable cycle    : natural := 0;
         variable quiet    : natural := 0;          -- cycles since the last output
         variable reading  : boolean := true;       -- more vectors to read
@@ -260,9 +258,6 @@ begin
         variable got : boolean;
     begin
         -- the layout must match the pipeline's ports
-        if COUNT < 1 then
-            fail_run("COUNT must be at least 1");
-        end if;
         check_width("x", X_W, XW);
         check_width("n", N_W, 11);
         check_width("nl", NL_W, NLW);
@@ -274,10 +269,9 @@ begin
         check_field("lobe", LOBE_LSB, LW);
         check_field("out", OUT_LSB, W_OUT);
         if not broken then
-            file_open(status, vf, VECTORS, read_mode);
-            if status /= open_ok then
-                fail_run("cannot open the vector file " & VECTORS);
-            end if;
+            open_vectors(vf, VECTORS, COUNT, got);
+            broken  := not got;
+            reading := got;
         end if;
 
         -- two reset cycles
@@ -329,18 +323,7 @@ begin
             cycle := cycle + 1;
         end loop;
 
-        if sent < COUNT and not broken then
-            print("error: the vector file " & VECTORS & " holds " & integer'image(sent) &
-                " vectors, fewer than COUNT = " & integer'image(COUNT));
-        end if;
-        failed := COUNT - passed;
-        if broken and failed = 0 then
-            failed := 1;
-        end if;
-        print(integer'image(passed) & " passed, " & integer'image(failed) & " failed");
-        if failed /= 0 then
-            std.env.stop(1);                -- exit status 1
-        end if;
+        finish(VECTORS, COUNT, sent, passed, broken);
         wait;   -- the clock has stopped: the simulation ends, exit status 0
     end process;
 end architecture sim;

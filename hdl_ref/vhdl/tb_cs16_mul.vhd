@@ -76,10 +76,7 @@ begin
                 end if;
             end loop;
         end loop;
-        print(integer'image(passed) & " passed, " & integer'image(failed) & " failed");
-        if failed /= 0 then
-            std.env.stop(1);
-        end if;
+        finish("", passed + failed, passed + failed, passed, false);
         wait;
     end process;
 end architecture sim;

@@ -43,7 +43,6 @@ begin
 
     main : process
         file     vf      : text;
-        variable status  : file_open_status;
         variable vec     : std_logic_vector(4 * ((VEC_W + 3) / 4) - 1 downto 0);
         variable got     : boolean;
         variable err     : line;
@@ -55,18 +54,10 @@ begin
         variable sent    : natural := 0;
         variable passed  : natural := 0;
         variable mism    : natural := 0;
-        variable failed  : natural;
-        variable broken  : boolean := COUNT < 1;
+        variable broken  : boolean;
     begin
-        if broken then
-            print("error: COUNT must be at least 1");
-        else
-            file_open(status, vf, VECTORS, read_mode);
-            if status /= open_ok then
-                print("error: cannot open the vector file " & VECTORS);
-                broken := true;
-            end if;
-        end if;
+        open_vectors(vf, VECTORS, COUNT, got);
+        broken := not got;
         clk <= '0';
         wait for HALF;
         clk <= '1';
@@ -106,18 +97,7 @@ begin
             clk      <= '1';
             wait for HALF;
         end loop;
-        if sent < COUNT and not broken then
-            print("error: the vector file " & VECTORS & " holds " & integer'image(sent) &
-                  " vectors, fewer than COUNT = " & integer'image(COUNT));
-        end if;
-        failed := COUNT - passed;
-        if broken and failed = 0 then
-            failed := 1;
-        end if;
-        print(integer'image(passed) & " passed, " & integer'image(failed) & " failed");
-        if failed /= 0 then
-            std.env.stop(1);                -- exit status 1
-        end if;
+        finish(VECTORS, COUNT, sent, passed, broken);
         wait;   -- the clock has stopped: the simulation ends, exit status 0
     end process;
 end architecture sim;
