@@ -17,6 +17,7 @@
 //! ```
 pub mod datapath;
 pub mod error;
+pub mod exact;
 pub mod format;
 pub mod kernel;
 pub mod paper;
