@@ -102,13 +102,14 @@ fn gamma(k: u32) -> f64 {
     (k * U / (1.0 - k * U)) * MARGIN
 }
 
-/// The terms of the cos^n bound: `A = (1 + 2λu)(1 + u)^steps` and
-/// `η = (1 + 2λu)(1 + u) − 1` (the relative error of the computed `n₀·ln x`), rounded up.
+/// The terms of the cos^n bound, rounded up: `A − 1` with `A = (1 + 2λu)(1 + u)^steps`, and
+/// `η = (1 + 2λu)(1 + u) − 1` (the relative error of the computed `n₀·ln x`).
 fn cos_terms(steps: u32) -> (f64, f64) {
     let l = 2.0 * LIBM_ULPS * U;
-    let a = (1.0 + l) * (1.0 + gamma(steps));
+    let g = gamma(steps);
+    let am1 = (l + g + l * g) * MARGIN;
     let eta = (l + U + l * U) * MARGIN;
-    (a * MARGIN, eta)
+    (am1, eta)
 }
 
 /// A proven bound on `|f64_ref(form, k, f_in, n) − exact|` at one code (absolute, in units
@@ -136,12 +137,13 @@ pub fn f64_ref_error_bound_at(form: F64Form, k: u64, f_in: u32, n: u32) -> f64 {
     match form {
         F64Form::Cs16 => gamma(15) * r,
         F64Form::CosNExpLn { steps } => {
-            let (a, eta) = cos_terms(steps);
+            let (am1, eta) = cos_terms(steps);
             let n0 = (n - steps) as f64;
             let x = x_f64(k, f_in);
             let l0 = n0 * -x.ln() * (1.0 + 4.0 * U) * MARGIN; // ≥ n₀·|ln x|
             let grow = (eta * l0).exp_m1() * MARGIN; // e^{η·L₀} − 1
-            (r * ((a - 1.0) + a * grow) + (LIBM_ULPS + steps as f64) * TINY) * MARGIN
+                                                     // x^n·(A·e^{η·L₀} − 1) = x^n·((A − 1) + A·(e^{η·L₀} − 1))
+            (r * (am1 + (1.0 + am1) * grow) + (LIBM_ULPS + steps as f64) * TINY) * MARGIN
         }
         F64Form::CosNPowf => (r * 2.0 * LIBM_ULPS * U + LIBM_ULPS * TINY) * MARGIN,
     }
@@ -170,10 +172,11 @@ pub fn f64_ref_error_bound(f_in: u32, n: u32, form: F64Form) -> RefBound {
         }
         F64Form::CosNExpLn { steps } => {
             assert!(steps < n, "cos^n restart: steps {steps} ≥ n {n}");
-            let (a, eta) = cos_terms(steps);
+            let (am1, eta) = cos_terms(steps);
             let (n0, nf) = ((n - steps) as f64, n as f64);
-            let t = a * eta * n0 / (std::f64::consts::E * (nf - eta * n0) * (1.0 - 4.0 * U));
-            ((a - 1.0) + t + (LIBM_ULPS + steps as f64) * TINY) * MARGIN
+            let t =
+                (1.0 + am1) * eta * n0 / (std::f64::consts::E * (nf - eta * n0) * (1.0 - 4.0 * U));
+            (am1 + t + (LIBM_ULPS + steps as f64) * TINY) * MARGIN
         }
         F64Form::CosNPowf => (2.0 * LIBM_ULPS * U + LIBM_ULPS * TINY) * MARGIN,
     };

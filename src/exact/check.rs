@@ -314,7 +314,11 @@ fn check_fast(m: &Prepared, which: Reference, x: u64, f_in: u32, n: u32) -> Opti
         if a != b {
             return None;
         }
-        -a
+        if hi.is_zero() {
+            0.0 // the reference is exactly 0
+        } else {
+            -a // −0.0 when −reference underflows, as the exact value rounds
+        }
     } else {
         let (a, b) = (e_lo as f64, e_hi as f64);
         if a != b {
