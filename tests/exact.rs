@@ -410,6 +410,7 @@ fn recheck_is_within_bound_and_sound() {
     let mut flagged = 0;
     let mut total = 0;
     for f in [8u32, 16, 24, 32, 40, 44, 48] {
+        let (w0, fl0, t0) = (wrong, flagged, total);
         let p = pipeline(f, Model::Phong);
         let fl = (p.lobe_format().frac as f64).exp2();
         let fo = (p.out_format().frac as f64).exp2();
@@ -442,6 +443,12 @@ fn recheck_is_within_bound_and_sound() {
                 total += 1;
             }
         }
+        println!(
+            "recheck F={f}: {} errors, {} flagged uncertain, {} classified wrong in f64",
+            total - t0,
+            flagged - fl0,
+            wrong - w0
+        );
     }
     println!(
         "recheck: {total} samples, {flagged} flagged uncertain, {wrong} classified wrong in f64"
