@@ -394,8 +394,10 @@ fn printing_round_trips() {
         }
     }
     // ties to even in decimal and in binary
-    assert_eq!(Dyadic::new(5.into(), -2).to_sci(1), "1e0"); // 1.25 → 1
+    assert_eq!(Dyadic::new(5.into(), -2).to_sci(2), "1.2e0"); // 1.25 → 1.2
     assert_eq!(Dyadic::new(7.into(), -2).to_sci(2), "1.8e0"); // 1.75 → 1.8
+    assert_eq!(Dyadic::new(5.into(), -1).to_sci(1), "2e0"); // 2.5 → 2
+    assert_eq!(Dyadic::new((-19).into(), -1).to_sci(1), "-1e1"); // −9.5 → −10 (carry)
     let tie = Dyadic::new((BigInt::from(1) << 53) + 1, 0); // 2^53 + 1: halfway
     assert_eq!(tie.to_f64(), 9007199254740992.0);
     let tie3 = Dyadic::new((BigInt::from(1) << 53) + 3, 0);
