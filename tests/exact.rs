@@ -285,6 +285,25 @@ fn fast_check_agrees_with_big_integers() {
 }
 
 #[test]
+fn enclosures_hold_and_are_tight() {
+    // lo ≤ exact ≤ hi and hi − lo ≤ 2^−118 · exact, over widths, exponents and references
+    let mut rng = 0xE1C0;
+    for f in [4u32, 9, 16, 23, 32, 41, 48] {
+        let one = 1u64 << f;
+        for _ in 0..60 {
+            let n = 16 + (splitmix(&mut rng) % 1009) as u32;
+            let k = one - splitmix(&mut rng) % (one / 4 + 1);
+            for which in [glint::exact::Reference::Cs16, glint::exact::Reference::CosN] {
+                let (lo, hi) = glint::exact::enclosure(which, k, f, n);
+                let e = reference(which, k, f, n);
+                assert!(lo <= e && e <= hi, "{which:?} k={k} F={f} n={n}");
+                assert!(hi.sub(&lo) <= e.shl(-118), "{which:?} k={k} F={f} n={n}: loose");
+            }
+        }
+    }
+}
+
+#[test]
 fn fast_check_decides_exact_ties() {
     // a lobe error of exactly ±½ LSB: x^n with x = 1/2, n = 17 at F = 4, lobe frac 4 — the
     // reference is 2^−17 and raw 0 gives e = −2^−13: not a tie; build ties directly instead

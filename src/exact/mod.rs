@@ -51,5 +51,5 @@ pub use check::{
     Stat, Target,
 };
 pub use dyadic::Dyadic;
-pub use refs::{cos_n, cs16, cs16_base, reference, Reference};
+pub use refs::{cos_n, cs16, cs16_base, enclosure, reference, Reference};
 pub use report::{sample_exact, ExactError, SampleExact, ValueErrors, DIGITS};

@@ -238,6 +238,21 @@ impl Fp {
     }
 }
 
+/// The 128-bit bounds [`super::check`] starts from: `lo ≤ exact ≤ hi`, each a 128-bit
+/// mantissa times a power of two, within about 2^−122 relative of each other.
+///
+/// ```
+/// use glint::exact::{cos_n, enclosure, Reference};
+/// let (lo, hi) = enclosure(Reference::CosN, 12345, 16, 1024);
+/// let e = cos_n(12345, 16, 1024);
+/// assert!(lo <= e && e <= hi);
+/// ```
+pub fn enclosure(which: Reference, k: u64, f_in: u32, n: u32) -> (Dyadic, Dyadic) {
+    let (lo, hi) = enclose(which, k, f_in, n);
+    let d = |v: Fp| Dyadic::new(BigInt::from(v.m), v.e);
+    (d(lo), d(hi))
+}
+
 /// Lower and upper bounds of a reference at a code: `lo ≤ exact ≤ hi`.
 pub(super) fn enclose(which: Reference, k: u64, f_in: u32, n: u32) -> (Fp, Fp) {
     match which {
