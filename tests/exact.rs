@@ -254,7 +254,7 @@ fn fast_check_agrees_with_big_integers() {
             for (k, n) in s.into_iter().step_by(step.max(1)) {
                 let nl = p.nl.as_ref().map(|st| {
                     let one = 1u64 << st.input_frac;
-                    if splitmix(&mut rng) % 2 == 0 {
+                    if splitmix(&mut rng) & 1 == 0 {
                         one
                     } else {
                         splitmix(&mut rng) % (one + 1)
@@ -297,7 +297,10 @@ fn enclosures_hold_and_are_tight() {
                 let (lo, hi) = glint::exact::enclosure(which, k, f, n);
                 let e = reference(which, k, f, n);
                 assert!(lo <= e && e <= hi, "{which:?} k={k} F={f} n={n}");
-                assert!(hi.sub(&lo) <= e.shl(-118), "{which:?} k={k} F={f} n={n}: loose");
+                assert!(
+                    hi.sub(&lo) <= e.shl(-118),
+                    "{which:?} k={k} F={f} n={n}: loose"
+                );
             }
         }
     }
@@ -341,7 +344,7 @@ fn random_dyadic(rng: &mut u64) -> Dyadic {
         num = (num << 64) + BigInt::from(splitmix(rng));
     }
     num >>= splitmix(rng) % 64;
-    if splitmix(rng) % 2 == 0 {
+    if splitmix(rng) & 1 == 0 {
         num = -num;
     }
     let exp = (splitmix(rng) % 6000) as i64 - 3000;
