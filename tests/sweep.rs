@@ -449,7 +449,7 @@ fn skipped_unlit_codes_equal_a_brute_force_loop_exactly() {
 /// (fixed-point sums split into high and low parts) instead of the scalar fallback: against
 /// the brute-force loop, every accumulator equal, for a large coefficient with few input
 /// fraction bits (errors ≈ 2^20 LSB vs cs_16 and cos^n) and 24-bit configs vs cos^n at small
-/// and large n; the process-wide counters show the wide path was taken.
+/// and large n; each run's own path counts show that its rows took the wide path.
 #[test]
 fn wide_error_rows_equal_a_brute_force_loop_exactly() {
     let mut big = Config::uniform("big", 20, Round::HalfEven, Model::Phong, CoefSource::Paper);
@@ -478,24 +478,18 @@ fn wide_error_rows_equal_a_brute_force_loop_exactly() {
             300,
         ),
     ];
-    let (wide0, _) = sweep::row_path_counts();
     for (c, n_lo, n_hi) in &cases {
         let (n_lo, n_hi) = (*n_lo, *n_hi);
         let name = format!("{:?} {n_lo}..={n_hi}", c);
-        let (w0, _) = sweep::row_path_counts();
-        let got = sweep::run_config(c, &spec(n_lo, n_hi, Mode::Exhaustive), Shard::ALL, &|_| {})
-            .unwrap()
-            .acc;
-        let (w1, _) = sweep::row_path_counts();
+        let r =
+            sweep::run_config(c, &spec(n_lo, n_hi, Mode::Exhaustive), Shard::ALL, &|_| {}).unwrap();
         let mut want = brute_force_acc(c, n_lo, n_hi);
-        want.chunks = got.chunks.clone();
-        assert_eq!(got, want, "{name}");
+        want.chunks = r.acc.chunks.clone();
+        assert_eq!(r.acc, want, "{name}");
         eprintln!(
-            "{name}: wide rows ≥ {}, max |e| out vs cos^n {} LSB",
-            w1 - w0,
-            want.out_cos_n.max_lsb
+            "{name}: {:?}, max |e| out vs cos^n {} LSB",
+            r.paths, want.out_cos_n.max_lsb
         );
+        assert!(r.paths.wide_rows > 0, "{name}: no row took the wide path");
     }
-    let (wide1, _) = sweep::row_path_counts();
-    assert!(wide1 > wide0, "no row took the wide path");
 }

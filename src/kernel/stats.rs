@@ -8,12 +8,13 @@
 //! bit-identical to a scalar loop over the same formulas.
 
 use super::{dispatch, Isa, Job};
+use crate::reference::pow16;
 
-/// Scale of the error sums (errors in LSBs × 2^24, truncated toward 0 per sample); equal to
-/// `sweep::SUM_SCALE`.
+/// Scale of the error sums: errors in LSBs × 2^24, truncated toward 0 per sample (here and
+/// in `sweep::Stats::sum`, which re-exports it as `sweep::SUM_SCALE`).
 pub const SUM_SCALE: f64 = (1u64 << 24) as f64;
-/// Scale of the squared-error sums (LSB² × 2^16, truncated per sample); equal to
-/// `sweep::SQ_SCALE`.
+/// Scale of the squared-error sums: LSB² × 2^16, truncated per sample (here and in
+/// `sweep::Stats::sumsq`, re-exported as `sweep::SQ_SCALE`).
 pub const SQ_SCALE: f64 = (1u64 << 16) as f64;
 /// Below this many LSBs a block's sums take the narrow path: `|trunc(e·2^24)| < 2^41` and
 /// `trunc(e²·2^16) < 2^50`, so one f64 → integer conversion by the 2^52 offset per value is
@@ -141,14 +142,12 @@ pub struct RowSums {
     pub albedo: u128,
 }
 
-/// `b^16` by four squarings of `max(b, 0)` (the sweep's f64 cs_16).
+/// The sweep's f64 cs_16 from `a = n/16` and `d = 1 − x`: `max(1 − a·d, 0)^16` by four
+/// squarings ([`pow16`]). Equal to [`crate::reference::cs16`]`(x, n)` for every x in [0, 1]
+/// (the same operations; `max` instead of a branch so that the row loop vectorizes).
 #[inline(always)]
-pub fn pow16(b: f64) -> f64 {
-    let mut s = b.max(0.0);
-    s *= s;
-    s *= s;
-    s *= s;
-    s * s
+pub fn cs16_f64(a: f64, d: f64) -> f64 {
+    pow16((1.0 - a * d).max(0.0))
 }
 
 /// The four signed errors of sample `i` of a row, exactly as the vector loop computes them.
@@ -156,7 +155,7 @@ pub fn pow16(b: f64) -> f64 {
 pub fn errors<O: Sample>(r: &Row<O>, i: usize) -> [f64; 4] {
     let lf = r.lobe[i].to_f64();
     let of = r.out[i].to_f64();
-    let cs = pow16(1.0 - r.a * r.d[i]);
+    let cs = cs16_f64(r.a, r.d[i]);
     let cn = r.cpow[i];
     [
         lf - cs * r.lobe_scale,
@@ -248,7 +247,7 @@ impl<O: Sample> Job for RowJob<'_, '_, O> {
             for j in 0..m {
                 let lf = lobe[j].to_f64();
                 let of = out[j].to_f64();
-                let cs = pow16(1.0 - r.a * d[j]);
+                let cs = cs16_f64(r.a, d[j]);
                 let cn = cpow[j];
                 e0[j] = lf - cs * r.lobe_scale;
                 e1[j] = lf - cn * r.lobe_scale;

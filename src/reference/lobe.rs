@@ -103,8 +103,16 @@ pub fn cs16_theta(theta: f64, n: f64, clamp: Clamp) -> f64 {
     }
 }
 
-/// `base^16` by four squarings.
-fn pow16(base: f64) -> f64 {
+/// `base^16` by four squarings, as in hardware (no clamp): the one definition, also used by
+/// the sweep's vectorized row statistics (`kernel::stats`), hence `inline(always)`.
+///
+/// ```
+/// use glint::reference::pow16;
+/// assert_eq!(pow16(0.5), 0.5f64.powi(16));
+/// assert_eq!(pow16(-1.0), 1.0);
+/// ```
+#[inline(always)]
+pub fn pow16(base: f64) -> f64 {
     let b2 = base * base;
     let b4 = b2 * b2;
     let b8 = b4 * b4;

@@ -7,10 +7,10 @@
 
 use serde::{Deserialize, Deserializer, Serialize, Serializer};
 
-/// Scale of [`Stats::sum`]: errors in LSBs times 2^24 (truncated toward 0 per sample).
-pub const SUM_SCALE: f64 = (1u64 << 24) as f64;
-/// Scale of [`Stats::sumsq`]: squared errors in LSB² times 2^16.
-pub const SQ_SCALE: f64 = (1u64 << 16) as f64;
+/// Scales of [`Stats::sum`] (errors in LSBs × 2^24, truncated toward 0 per sample) and
+/// [`Stats::sumsq`] (squared errors in LSB² × 2^16): one definition with the vectorized row
+/// sums, which must agree with [`Stats::add`] bit for bit.
+pub use crate::kernel::stats::{SQ_SCALE, SUM_SCALE};
 
 pub(crate) mod dec {
     //! 128-bit integers as decimal strings in JSON.

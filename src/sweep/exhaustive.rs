@@ -1,0 +1,237 @@
+//! Exhaustive chunks: every code of a block × a group of consecutive n, one kernel call and
+//! one vectorized row reduction ([`Kernel::row_sums`]) per n; the codes below the skip
+//! cutoff ([`Ctx::with_skip_plan`]) are added in bulk.
+
+use super::plan::{Ctx, Part};
+use super::refs::CosPow;
+use super::stats::{ArgMax, Stats};
+use crate::datapath::{energy_weight, N_MIN};
+use crate::kernel::stats::{errors, ErrRow, Row, RowSums, Sample, WIDE_BELOW};
+use crate::kernel::Kernel;
+use crate::reference::Model;
+
+/// Kernel storage for exhaustive blocks: u32 when every value fits, else u64.
+pub(super) trait Buf: Sample + Default {
+    fn from_u64(v: u64) -> Self;
+    fn eval(k: &Kernel, x: &[Self], n: &[u16], nl: Option<&[Self]>, l: &mut [Self], o: &mut [Self]);
+}
+
+impl Buf for u32 {
+    fn from_u64(v: u64) -> u32 {
+        v as u32
+    }
+    fn eval(k: &Kernel, x: &[u32], n: &[u16], nl: Option<&[u32]>, l: &mut [u32], o: &mut [u32]) {
+        k.eval_u32(x, n, nl, l, o)
+    }
+}
+
+impl Buf for u64 {
+    fn from_u64(v: u64) -> u64 {
+        v
+    }
+    fn eval(k: &Kernel, x: &[u64], n: &[u16], nl: Option<&[u64]>, l: &mut [u64], o: &mut [u64]) {
+        k.eval(x, n, nl, l, o)
+    }
+}
+
+/// Energy weight × half-cells of code `x`, split at 32 bits.
+pub(super) fn hw_split(model: Model, x: u64, one: u64, f_in: u32) -> (u32, u32) {
+    let h = if x == 0 || x == one { 1 } else { 2 };
+    let hw = energy_weight(model, x, f_in) * h;
+    (hw as u32, (hw >> 32) as u32)
+}
+
+/// One exhaustive block's per-code inputs and kernel outputs, over the codes `base..hi`.
+struct Block<O> {
+    x: Vec<O>,
+    /// `1 − x` in f64.
+    d: Vec<f64>,
+    hw_lo: Vec<u32>,
+    hw_hi: Vec<u32>,
+    /// f64 cos^n at the current n.
+    cos: CosPow,
+    /// N·L = 1.0 (modified models only).
+    nl: Option<Vec<O>>,
+    n: Vec<u16>,
+    lobe: Vec<O>,
+    out: Vec<O>,
+}
+
+impl<O: Buf> Block<O> {
+    fn new(ctx: &Ctx, base: u64, hi: u64, n0: u32) -> Block<O> {
+        let inv = 1.0 / ctx.one as f64;
+        let len = (hi - base) as usize;
+        let xf: Vec<f64> = (base..hi).map(|x| x as f64 * inv).collect();
+        let (hw_lo, hw_hi) = (base..hi)
+            .map(|x| hw_split(ctx.model, x, ctx.one, ctx.p.f_in))
+            .unzip();
+        Block {
+            x: (base..hi).map(O::from_u64).collect(),
+            d: xf.iter().map(|&x| 1.0 - x).collect(),
+            hw_lo,
+            hw_hi,
+            cos: CosPow::new(xf, n0),
+            nl: ctx.nl_one.map(|v| vec![O::from_u64(v); len]),
+            n: vec![0; len],
+            lobe: vec![O::default(); len],
+            out: vec![O::default(); len],
+        }
+    }
+
+    /// Evaluate the codes from buffer index `r0` on at `n`.
+    fn eval(&mut self, k: &Kernel, n: u32, r0: usize) {
+        self.n[r0..].fill(n as u16);
+        O::eval(
+            k,
+            &self.x[r0..],
+            &self.n[r0..],
+            self.nl.as_ref().map(|v| &v[r0..]),
+            &mut self.lobe[r0..],
+            &mut self.out[r0..],
+        );
+    }
+
+    /// The row of the codes from buffer index `r0` on at `n`, measured from its index `first`.
+    fn row<'a>(&'a self, ctx: &Ctx, n: u32, r0: usize, first: usize) -> Row<'a, O> {
+        Row {
+            lobe: &self.lobe[r0..],
+            out: &self.out[r0..],
+            first,
+            d: &self.d[r0..],
+            cpow: &self.cos.values()[r0..],
+            hw_lo: &self.hw_lo[r0..],
+            hw_hi: &self.hw_hi[r0..],
+            a: n as f64 / 16.0,
+            c: ctx.coef[(n - N_MIN) as usize],
+            lobe_scale: ctx.lobe_scale,
+            out_scale: ctx.out_scale,
+        }
+    }
+}
+
+impl Ctx {
+    /// An exhaustive chunk: codes `lo..hi` (plus `lo − 1` for the monotonicity pair) × n in
+    /// `n_lo..=n_hi`, one kernel call and one vectorized row reduction per n.
+    ///
+    /// The codes below the skip cutoff ([`Ctx::with_skip_plan`]) of each n are not evaluated:
+    /// they are added in bulk as samples with error 0 (count, exact, faithful; lobe and output
+    /// 0, so no decrease and no energy). Each evaluated row starts one code before its first
+    /// evaluated code, for the monotonicity pair (and that code is checked to be unlit).
+    pub(super) fn block<O: Buf>(&self, part: &mut Part, lo: u64, hi: u64, n_lo: u32, n_hi: u32) {
+        let cut = |n: u32| {
+            self.cut
+                .get((n - N_MIN) as usize)
+                .map_or(lo, |&c| c.clamp(lo, hi))
+        };
+        let g = (n_lo..=n_hi).map(cut).min().unwrap_or(lo);
+        // the previous code (lo − 1) when lo > 0: the first code of the unskipped row
+        let start = lo.saturating_sub(1);
+        // the buffers cover base..hi
+        let base = if g > lo { g - 1 } else { start };
+        let mut b = Block::<O>::new(self, base, hi, n_lo);
+        for n in n_lo..=n_hi {
+            let s = cut(n);
+            // the row: codes r0.. of the buffers; measured from `first`
+            let (r0, first) = if s > lo {
+                ((s - 1 - base) as usize, 1)
+            } else {
+                (0, (lo - base) as usize)
+            };
+            b.eval(&self.k, n, r0);
+            if s > lo {
+                part.skip.any = true;
+                part.skip.bad |= b.lobe[r0].to_u64() != 0 || b.out[r0].to_u64() != 0;
+            }
+            let row = b.row(self, n, r0, first);
+            let mut rs = RowSums::default();
+            self.k.row_sums(&row, &mut rs);
+            self.add_row(part, &row, &rs, base + r0 as u64, n, s - lo);
+            // every pair (x − 1, x) of start..hi; the skipped ones are (0, 0)
+            part.acc.pairs += hi - start - 1;
+            b.cos.step();
+        }
+    }
+
+    /// Add one row's sums `rs` (its codes from `x0` on, at `n`) and the `skipped` codes below
+    /// it to `part`. A statistic whose row maximum reaches [`WIDE_BELOW`] (or is NaN) is redone
+    /// with the scalar [`Stats::add`].
+    fn add_row<O: Sample>(
+        &self,
+        part: &mut Part,
+        row: &Row<O>,
+        rs: &RowSums,
+        x0: u64,
+        n: u32,
+        skipped: u64,
+    ) {
+        let (acc, paths) = (&mut part.acc, &mut part.paths);
+        let n16 = n as u16;
+        let stats = [
+            &mut acc.lobe_cs16,
+            &mut acc.lobe_cos_n,
+            &mut acc.out_cs16,
+            &mut acc.out_cos_n,
+        ];
+        for (k, st) in stats.into_iter().enumerate() {
+            if rs.err[k].max_abs() < WIDE_BELOW {
+                paths.wide_rows += (rs.err[k].wide_blocks > 0) as u64;
+                merge_row(st, &rs.err[k], k, row, x0, n16, self.nl_one);
+            } else {
+                paths.scalar_rows += 1;
+                // errors too large for the fast sums: the exact scalar definition
+                for i in row.first..row.lobe.len() {
+                    st.add(errors(row, i)[k], x0 + i as u64, n16, self.nl_one);
+                }
+            }
+            // the skipped codes: error 0 to within the sums' resolution
+            st.count += skipped;
+            st.exact += skipped;
+            st.faithful += skipped;
+        }
+        acc.albedo_sum[(n - N_MIN) as usize] += rs.albedo;
+        acc.lobe_decreases += rs.lobe_dec;
+        acc.out_decreases += rs.out_dec;
+    }
+}
+
+/// Merge one row's fast accumulators `er` of statistic `k` into `st`; the argmax is searched
+/// in the row only when the row's maximum can replace the running one.
+fn merge_row<O: Sample>(
+    st: &mut Stats,
+    er: &ErrRow,
+    k: usize,
+    row: &Row<O>,
+    x0: u64,
+    n: u16,
+    nl: Option<u64>,
+) {
+    st.count += (row.lobe.len() - row.first) as u64;
+    st.exact += er.exact;
+    st.faithful += er.faithful;
+    st.sum += er.sum;
+    st.sumsq += er.sumsq;
+    let m = er.max_abs();
+    let better = match st.argmax {
+        None => true,
+        Some(am) => m > st.max_lsb || (m == st.max_lsb && am.n > n),
+    };
+    if better && row.first < row.lobe.len() {
+        // the samples before `max_from` are below the maximum
+        let i = (row.first.max(er.max_from)..row.lobe.len())
+            .find(|&i| errors(row, i)[k].abs().to_bits() == er.max_bits)
+            .expect("the row maximum is one of its errors");
+        let cand = ArgMax {
+            x: x0 + i as u64,
+            n,
+            nl,
+            err_lsb: errors(row, i)[k],
+        };
+        if st
+            .argmax
+            .is_none_or(|am| m > st.max_lsb || cand.key() < am.key())
+        {
+            st.max_lsb = m;
+            st.argmax = Some(cand);
+        }
+    }
+}

@@ -1,0 +1,262 @@
+//! Planning one config's sweep: the resolved context ([`Ctx`]), its fixed list of chunks,
+//! the exact-energy plan of a sampled sweep and the skip plan of an exhaustive one.
+
+use super::spec::{Mode, Spec};
+use super::state::{Acc, RowPaths};
+use crate::datapath::{coef_f64, Pipeline, N_MAX, N_MIN};
+use crate::kernel::Kernel;
+
+/// Codes per exhaustive chunk.
+pub const BLOCK: u64 = 4096;
+/// Exponents per exhaustive chunk.
+pub const N_GROUP: u32 = 64;
+/// A sampled sweep computes its energy sums exactly over the lit input grid (every code from
+/// [`Pipeline::first_lit`] up, every n) when that grid has at most this many samples (q24
+/// over all n: about 1.1·10⁹); otherwise they are estimated from the strata.
+pub const EXACT_ENERGY_LIMIT: u64 = 1 << 31;
+
+/// A chunk of work.
+#[derive(Debug, Clone, Copy)]
+pub(super) enum Chunk {
+    /// Codes `lo..hi` × n in `n_lo..=n_hi`.
+    Block {
+        lo: u64,
+        hi: u64,
+        n_lo: u32,
+        n_hi: u32,
+    },
+    /// Stratified samples at one n.
+    Strata { n: u32 },
+    /// The hard cases.
+    Hard,
+    /// Sampled mode with exact energy: the output's energy sum over the lit codes of
+    /// `lo..hi`, every n.
+    Energy { lo: u64, hi: u64 },
+}
+
+/// Everything a chunk needs, resolved once per config.
+pub(super) struct Ctx {
+    pub(super) p: Pipeline,
+    pub(super) k: Kernel,
+    pub(super) spec: Spec,
+    pub(super) mode: Mode,
+    pub(super) one: u64,
+    /// coef_f64(n), index n − 16 (1.0 when there is no coef stage).
+    pub(super) coef: Vec<f64>,
+    pub(super) lobe_scale: f64,
+    pub(super) out_scale: f64,
+    pub(super) nl_one: Option<u64>,
+    pub(super) model: crate::reference::Model,
+    /// First lit code per n (index n − 16; sampled mode with exact energy only).
+    pub(super) lit: Vec<u64>,
+    /// Whether the energy sums are exact (exhaustive, or sampled with the lit grid small
+    /// enough: [`EXACT_ENERGY_LIMIT`]).
+    pub(super) energy_exact: bool,
+    /// Exhaustive mode: per n (index n − 16) the codes below which every sample is skipped
+    /// and added in bulk (see [`Ctx::with_skip_plan`]); empty: nothing is skipped.
+    pub(super) cut: Vec<u64>,
+}
+
+/// What one chunk (or a merge of chunks) produced.
+#[derive(Debug, Default)]
+pub(super) struct Part {
+    pub(super) acc: Acc,
+    pub(super) skip: Skip,
+    pub(super) paths: RowPaths,
+}
+
+impl Part {
+    /// Merge two parts (exact and order-independent, like [`Acc::merge`]).
+    pub(super) fn merge(mut self, o: Part) -> Part {
+        self.acc.merge(&o.acc);
+        self.skip = self.skip.or(o.skip);
+        self.paths.merge(&o.paths);
+        self
+    }
+}
+
+/// What skipping did in a chunk (or a merge of chunks): whether any sample was skipped and
+/// whether a skipped region's neighbour code turned out lit (then the skip is not valid).
+#[derive(Debug, Clone, Copy, Default)]
+pub(super) struct Skip {
+    pub(super) any: bool,
+    pub(super) bad: bool,
+}
+
+impl Skip {
+    pub(super) fn or(self, o: Skip) -> Skip {
+        Skip {
+            any: self.any || o.any,
+            bad: self.bad || o.bad,
+        }
+    }
+}
+
+/// Whether a skipping run's result equals the unskipped one: no skipped region was lit, and
+/// every maximum is reached above what a skipped sample can reach (exactly 0 vs cs_16, below
+/// [`SKIP_TOL`] vs cos^n), so no skipped sample can be or tie the maximum. Counts and sums
+/// are equal by construction ([`Ctx::with_skip_plan`]).
+pub(super) fn skip_is_exact(acc: &Acc, skip: Skip) -> bool {
+    !skip.bad
+        && (!skip.any
+            || (acc.lobe_cs16.max_lsb > 0.0
+                && acc.out_cs16.max_lsb > 0.0
+                && acc.lobe_cos_n.max_lsb > SKIP_TOL
+                && acc.out_cos_n.max_lsb > SKIP_TOL))
+}
+
+/// Every skipped sample's |error| vs cos^n (lobe and output) is below this many LSBs, so it
+/// adds exactly what an error of 0 adds to the counts and fixed-point sums
+/// (`trunc(e·2^24) = 0` needs |e| < 2^−24, `trunc(e²·2^16) = 0` needs |e| < 2^−8).
+const SKIP_TOL: f64 = 1.0 / (1u64 << 30) as f64;
+
+impl Ctx {
+    pub(super) fn new(p: &Pipeline, spec: &Spec) -> Ctx {
+        let cfg = p.config();
+        let coef = (N_MIN..=N_MAX)
+            .map(|n| match &p.coef {
+                Some(_) => coef_f64(cfg.coef, cfg.model, n as f64),
+                None => 1.0,
+            })
+            .collect();
+        Ctx {
+            p: p.clone(),
+            k: Kernel::new(p),
+            spec: *spec,
+            mode: spec.mode_for(p.f_in),
+            one: 1u64 << p.f_in,
+            coef,
+            lobe_scale: (p.lobe_format().frac as f64).exp2(),
+            out_scale: (p.out_format().frac as f64).exp2(),
+            nl_one: p.nl.as_ref().map(|s| 1u64 << s.input_frac),
+            model: cfg.model,
+            lit: vec![],
+            energy_exact: true,
+            cut: vec![],
+        }
+        .with_energy_plan()
+        .with_skip_plan()
+    }
+
+    /// Exhaustive mode: the skip cutoff per n. Below `cut(n)` every code x has
+    ///
+    /// 1. lobe = out = 0 (`cut ≤ first_lit(n)`; every stage is monotone, and the code
+    ///    `cut − 1` is evaluated as the row's left neighbour and checked to be 0);
+    /// 2. f64 cs_16 exactly 0: `1 − a·(1 − x·2^−F) ≤ 0` as the row computes it (a monotone
+    ///    predicate in x: every operation rounds monotonically), so `pow16` gives +0 and both
+    ///    cs_16 errors are exactly 0;
+    /// 3. `(x/2^F)^n · K ≤ SKIP_TOL / 2` with `K = max(2^F_lobe, |c(n)|·2^F_out)`: the computed
+    ///    cos^n (relative error below 2.5·10⁻¹³, see [`super::CosPow`]) times either scale is below
+    ///    [`SKIP_TOL`], so both cos^n errors are in (−2^−30, 0] LSB: exact, faithful, and 0 in
+    ///    both fixed-point sums.
+    ///
+    /// Such a sample adds to every statistic what an error of 0 adds, except possibly to the
+    /// maximum; [`super::run_config`] checks that the measured maxima exceed what a skipped sample
+    /// can reach (and reruns without skipping otherwise), so the result is bit-identical.
+    fn with_skip_plan(mut self) -> Ctx {
+        if self.mode != Mode::Exhaustive {
+            return self;
+        }
+        let one = self.one;
+        let inv = 1.0 / one as f64;
+        self.cut = (N_MIN..=N_MAX)
+            .map(|n| {
+                if !self.spec.has_n(n) {
+                    return 0;
+                }
+                let a = n as f64 / 16.0;
+                // smallest code with 1 − a·d > 0 (cs_16 > 0 from there on)
+                let cs_pos = |x: u64| 1.0 - a * (1.0 - x as f64 * inv) > 0.0;
+                let (mut lo, mut hi) = (0u64, one);
+                while lo < hi {
+                    let mid = lo + (hi - lo) / 2;
+                    if cs_pos(mid) {
+                        hi = mid;
+                    } else {
+                        lo = mid + 1;
+                    }
+                }
+                let cs_end = lo;
+                let c = self.coef[(n - N_MIN) as usize].abs();
+                let k = self.lobe_scale.max(c * self.out_scale);
+                if !k.is_finite() {
+                    return 0;
+                }
+                // x/2^F < xl ⇒ (x/2^F)^n · K < SKIP_TOL / 2 (up to ~10⁻¹² relative)
+                let xl = (((SKIP_TOL / 2.0).ln() - k.ln()) / n as f64).exp();
+                let cos_end = if xl.is_finite() && xl > 0.0 {
+                    ((xl * one as f64).floor() as u64).min(one)
+                } else {
+                    0
+                };
+                let hi = cs_end.min(cos_end);
+                if hi == 0 {
+                    0
+                } else {
+                    hi.min(self.p.first_lit(n))
+                }
+            })
+            .collect();
+        self
+    }
+
+    /// Decide whether a sampled sweep computes its energy exactly over the lit grid.
+    fn with_energy_plan(mut self) -> Ctx {
+        if let Mode::Sampled { .. } = self.mode {
+            self.lit = (N_MIN..=N_MAX)
+                .map(|n| {
+                    if self.spec.has_n(n) {
+                        self.p.first_lit(n)
+                    } else {
+                        self.one + 1
+                    }
+                })
+                .collect();
+            let total: u64 = self.lit.iter().map(|&l| self.one + 1 - l).sum();
+            self.energy_exact = total <= EXACT_ENERGY_LIMIT;
+        }
+        self
+    }
+
+    pub(super) fn chunks(&self) -> Vec<Chunk> {
+        match self.mode {
+            Mode::Exhaustive => {
+                let codes = self.one + 1;
+                let mut v = vec![];
+                for b in 0..codes.div_ceil(BLOCK) {
+                    let mut n = self.spec.n_lo;
+                    while n <= self.spec.n_hi {
+                        let hi = (n + N_GROUP - 1).min(self.spec.n_hi);
+                        v.push(Chunk::Block {
+                            lo: b * BLOCK,
+                            hi: ((b + 1) * BLOCK).min(codes),
+                            n_lo: n,
+                            n_hi: hi,
+                        });
+                        n = hi + 1;
+                    }
+                }
+                v
+            }
+            Mode::Sampled { .. } => {
+                let mut v: Vec<Chunk> = (self.spec.n_lo..=self.spec.n_hi)
+                    .map(|n| Chunk::Strata { n })
+                    .chain(std::iter::once(Chunk::Hard))
+                    .collect();
+                if self.energy_exact {
+                    let codes = self.one + 1;
+                    let lo = *self.lit.iter().min().unwrap_or(&codes);
+                    let mut b = lo / BLOCK;
+                    while b * BLOCK < codes {
+                        v.push(Chunk::Energy {
+                            lo: b * BLOCK,
+                            hi: ((b + 1) * BLOCK).min(codes),
+                        });
+                        b += 1;
+                    }
+                }
+                v
+            }
+        }
+    }
+}
