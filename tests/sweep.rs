@@ -1,10 +1,11 @@
 //! Sweeps: measured ≤ bound, metrics against a brute-force recomputation, shards merged ==
 //! unsharded, and the `safe` coefficient never gains energy.
 
-use glint::datapath::{CoefSource, Config, Pipeline, StageSpec};
+use glint::datapath::{coef_f64, energy_weight, CoefSource, Config, Pipeline, StageSpec};
+use glint::datapath::{N_MAX, N_MIN};
 use glint::format::Round;
-use glint::reference::Model;
-use glint::sweep::{self, Mode, Shard, Spec};
+use glint::reference::{self, Model};
+use glint::sweep::{self, Acc, CosPow, Mode, Shard, SkipPlan, Spec};
 
 fn lcg(s: &mut u64) -> u64 {
     *s = s
@@ -50,12 +51,15 @@ fn measured_max_is_within_the_bound_for_many_configs() {
     let mut checked = 0;
     for i in 0..60 {
         let (c, sp) = if i < 45 {
-            (random_config(&mut s, 9), spec(16, 1024, Mode::Exhaustive))
+            (
+                random_config(&mut s, 9),
+                spec(N_MIN, N_MAX, Mode::Exhaustive),
+            )
         } else {
             let c = random_config(&mut s, 20);
             let sp = spec(
-                16,
-                1024,
+                N_MIN,
+                N_MAX,
                 Mode::Sampled {
                     samples: 20_000,
                     seed: i,
@@ -160,7 +164,7 @@ fn family() -> (Vec<Config>, Spec) {
     );
     m.square[2].frac = 11;
     cfgs.push(m);
-    (cfgs, spec(16, 1024, Mode::Exhaustive))
+    (cfgs, spec(N_MIN, N_MAX, Mode::Exhaustive))
 }
 
 #[test]
@@ -176,8 +180,8 @@ fn four_shards_merged_equal_the_unsharded_sweep() {
                 CoefSource::Paper,
             )],
             spec(
-                16,
-                1024,
+                N_MIN,
+                N_MAX,
                 Mode::Sampled {
                     samples: 30_000,
                     seed: 9,
@@ -210,7 +214,7 @@ fn four_shards_merged_equal_the_unsharded_sweep() {
 
 #[test]
 fn safe_coefficient_never_gains_energy() {
-    let sp = spec(16, 1024, Mode::Exhaustive);
+    let sp = spec(N_MIN, N_MAX, Mode::Exhaustive);
     for (w, r, m) in [
         (8, Round::HalfEven, Model::Phong),
         (10, Round::Ceil, Model::BlinnPhong),
@@ -244,7 +248,7 @@ fn albedo_of_the_exact_coefficient_is_near_one_at_16_bits() {
     // independent of the sweep: integrate the quantized output over the grid here
     let c = Config::uniform("e", 16, Round::HalfEven, Model::Phong, CoefSource::Exact);
     let p = Pipeline::new(&c).unwrap();
-    for n in [16u32, 100, 1024] {
+    for n in [N_MIN, 100, N_MAX] {
         let mut s = 0.0;
         for x in 0..=65536u64 {
             let cell = if x == 0 || x == 65536 { 0.5 } else { 1.0 } / 65536.0;
@@ -256,80 +260,251 @@ fn albedo_of_the_exact_coefficient_is_near_one_at_16_bits() {
     }
 }
 
-/// Every accumulator of an exhaustive sweep of `c` over `n_lo..=n_hi`, by a brute-force loop
-/// over `Pipeline::eval` with the sweep's definitions (the same f64 cs_16 and cos^n, one
-/// `Stats::add` per sample).
-fn brute_force_acc(c: &Config, n_lo: u32, n_hi: u32) -> sweep::Acc {
-    use glint::datapath::{coef_f64, energy_weight, N_MIN};
-    use glint::sweep::{Acc, N_GROUP};
-    let p = Pipeline::new(c).unwrap();
-    let one = 1u64 << p.f_in;
-    let nl = p.nl.as_ref().map(|s| 1u64 << s.input_frac);
-    let (ls, os) = (
-        (p.lobe_format().frac as f64).exp2(),
-        (p.out_format().frac as f64).exp2(),
-    );
-    let mut want = Acc::default();
-    let xs: Vec<f64> = (0..=one).map(|x| x as f64 / one as f64).collect();
-    let mut cpow = vec![0f64; xs.len()];
-    for n in n_lo..=n_hi {
-        if (n - n_lo).is_multiple_of(N_GROUP) {
-            for (c, &x) in cpow.iter_mut().zip(&xs) {
-                *c = if x > 0.0 {
-                    (n as f64 * x.ln()).exp()
-                } else {
-                    0.0
-                };
-            }
-        }
-        let coef = if p.coef.is_some() {
-            coef_f64(c.coef, c.model, n as f64)
-        } else {
-            1.0
-        };
-        let mut prev: Option<(u128, u128)> = None;
-        for x in 0..=one {
-            let t = p.eval(x, n, nl).unwrap();
-            let xf = xs[x as usize];
-            let b = (1.0 - n as f64 / 16.0 * (1.0 - xf)).max(0.0);
-            let mut s = b;
-            for _ in 0..4 {
-                s *= s;
-            }
-            let cs = s;
-            let cn = cpow[x as usize];
-            let (lf, of) = (t.lobe as f64, t.out as f64);
-            let n16 = n as u16;
-            want.lobe_cs16.add(lf - cs * ls, x, n16, nl);
-            want.lobe_cos_n.add(lf - cn * ls, x, n16, nl);
-            want.out_cs16.add(of - coef * cs * os, x, n16, nl);
-            want.out_cos_n.add(of - coef * cn * os, x, n16, nl);
-            let h = if x == 0 || x == one { 1 } else { 2 };
-            want.albedo_sum[(n - N_MIN) as usize] +=
-                t.out * energy_weight(c.model, x, p.f_in) as u128 * h;
-            if let Some((pl, po)) = prev {
-                want.lobe_decreases += (t.lobe < pl) as u64;
-                want.out_decreases += (t.out < po) as u64;
-            }
-            prev = Some((t.lobe, t.out));
-        }
-        for cp in cpow.iter_mut().zip(&xs) {
-            *cp.0 *= cp.1;
-        }
-    }
-    want.pairs = (n_hi - n_lo + 1) as u64 * one;
-    want
+/// u = 2^−53, the unit roundoff.
+const U: f64 = f64::EPSILON / 2.0;
+/// 2^−1074, the smallest subnormal.
+const TINY: f64 = f64::from_bits(1);
+
+/// The bound derived in `src/sweep/refs.rs` on |sweep's cos^n − `reference::cos_n`| =
+/// |c − r| for a restart with `y = n₀·|ln x|` followed by `k` multiplies:
+/// `(3.01·y + k + 4.1)·u·r + (k + 3)·2^−1074`.
+fn cos_n_bound(y: f64, k: u32, r: f64) -> f64 {
+    (3.01 * y + k as f64 + 4.1) * U * r + (k as f64 + 3.0) * TINY
 }
 
-/// The fast exhaustive sweep (vectorized row statistics) against a brute-force loop over
-/// `Pipeline::eval` with the same definitions, every accumulator compared exactly — including
-/// a config whose output errors exceed the fast path's range (scalar fallback) and a modified
-/// model (N·L stage).
+/// The same bound where the restart is not known: n₀ ≤ n, so `y ≤ n·|ln x|`, and
+/// `k < N_GROUP` (a chunk's exponents). Inflated by 1% to cover the rounding of `r ± bound`
+/// itself (at most u·r, while the bound is at least 4·u·r).
+fn cos_n_tolerance(x: f64, n: u32, r: f64) -> f64 {
+    let y = if x > 0.0 {
+        n as f64 * x.ln().abs()
+    } else {
+        0.0
+    };
+    1.01 * cos_n_bound(y, sweep::N_GROUP - 1, r)
+}
+
+/// What a brute force can say of one statistic vs cos^n: the sweep's cos^n is known only to
+/// within [`cos_n_tolerance`] of `reference::cos_n`, so each sample's error is known to lie in
+/// an interval (every f64 operation of `lf − cn·2^F` and `of − (c·cn)·2^F` is monotone in cn),
+/// and each field of `Stats` in the interval of the field's (monotone) definition over them.
+#[derive(Debug, Default)]
+struct CosBounds {
+    count: u64,
+    exact: [u64; 2],
+    faithful: [u64; 2],
+    sum: [i128; 2],
+    sumsq: [u128; 2],
+    max: [f64; 2],
+}
+
+impl CosBounds {
+    /// One sample whose error lies in `[lo, hi]`.
+    fn add(&mut self, (lo, hi): (f64, f64)) {
+        let (amin, amax) = if lo <= 0.0 && 0.0 <= hi {
+            (0.0, hi.max(-lo))
+        } else {
+            (lo.abs().min(hi.abs()), lo.abs().max(hi.abs()))
+        };
+        self.count += 1;
+        self.exact[0] += (amax <= 0.5) as u64;
+        self.exact[1] += (amin <= 0.5) as u64;
+        self.faithful[0] += (amax < 1.0) as u64;
+        self.faithful[1] += (amin < 1.0) as u64;
+        self.sum[0] += (lo * sweep::SUM_SCALE) as i64 as i128;
+        self.sum[1] += (hi * sweep::SUM_SCALE) as i64 as i128;
+        self.sumsq[0] += (amin * amin * sweep::SQ_SCALE) as u128;
+        self.sumsq[1] += (amax * amax * sweep::SQ_SCALE) as u128;
+        self.max[0] = self.max[0].max(amin);
+        self.max[1] = self.max[1].max(amax);
+    }
+
+    /// `s` is within the bounds, and its argmax's error within that sample's interval `at`.
+    fn check(&self, s: &sweep::Stats, at: impl Fn(u64, u32) -> (f64, f64), what: &str) {
+        fn within<T: PartialOrd + std::fmt::Debug>(v: T, b: [T; 2], f: &str, what: &str) {
+            assert!(b[0] <= v && v <= b[1], "{what}: {f} {v:?} not in {b:?}");
+        }
+        assert_eq!(s.count, self.count, "{what}: count");
+        within(s.exact, self.exact, "exact", what);
+        within(s.faithful, self.faithful, "faithful", what);
+        within(s.sum, self.sum, "sum", what);
+        within(s.sumsq, self.sumsq, "sumsq", what);
+        within(s.max_lsb, self.max, "max", what);
+        let am = s.argmax.expect("a maximum");
+        let (lo, hi) = at(am.x, am.n as u32);
+        within(am.err_lsb, [lo, hi], "error at the argmax", what);
+        assert_eq!(am.err_lsb.abs(), s.max_lsb, "{what}: argmax error");
+    }
+}
+
+/// A brute-force loop over `Pipeline::eval` with the references' own definitions:
+/// `reference::cs16` (the sweep's f64 cs_16 operation for operation, so the cs_16
+/// statistics must be equal bit for bit) and `reference::cos_n` (powf, independent of the
+/// sweep's incremental cos^n: the cos^n statistics are checked within [`CosBounds`]).
+struct Brute {
+    p: Pipeline,
+    cfg: Config,
+    nl: Option<u64>,
+    lobe_scale: f64,
+    out_scale: f64,
+}
+
+/// One sample: lobe and output, the errors vs cs_16 (lobe, output) and the intervals of the
+/// errors vs cos^n.
+type Sample = (u128, u128, [f64; 2], [(f64, f64); 2]);
+
+impl Brute {
+    fn new(c: &Config) -> Brute {
+        let p = Pipeline::new(c).unwrap();
+        Brute {
+            nl: p.nl.as_ref().map(|s| 1u64 << s.input_frac),
+            lobe_scale: (p.lobe_format().frac as f64).exp2(),
+            out_scale: (p.out_format().frac as f64).exp2(),
+            cfg: c.clone(),
+            p,
+        }
+    }
+
+    /// The unquantized coefficient c(n) (1 without a coefficient stage).
+    fn coef(&self, n: u32) -> f64 {
+        match self.p.coef {
+            Some(_) => coef_f64(self.cfg.coef, self.cfg.model, n as f64),
+            None => 1.0,
+        }
+    }
+
+    /// The sample (x, n) given `coef = self.coef(n)`.
+    fn sample(&self, x: u64, n: u32, coef: f64) -> Sample {
+        let t = self.p.eval(x, n, self.nl).unwrap();
+        let xf = x as f64 / (1u64 << self.p.f_in) as f64;
+        let (ls, os) = (self.lobe_scale, self.out_scale);
+        let (lf, of) = (t.lobe as f64, t.out as f64);
+        let cs = reference::cs16(xf, n as f64);
+        let r = reference::cos_n(xf, n as f64);
+        let tol = cos_n_tolerance(xf, n, r);
+        let (c_lo, c_hi) = ((r - tol).max(0.0), r + tol);
+        let span = |e: &dyn Fn(f64) -> f64| {
+            let (a, b) = (e(c_lo), e(c_hi));
+            (a.min(b), a.max(b))
+        };
+        (
+            t.lobe,
+            t.out,
+            [lf - cs * ls, of - coef * cs * os],
+            [span(&|cn| lf - cn * ls), span(&|cn| of - coef * cn * os)],
+        )
+    }
+
+    /// Every accumulator of an exhaustive sweep over `n_lo..=n_hi` (the cos^n statistics
+    /// left empty) and the bounds of the two cos^n statistics.
+    fn run(&self, n_lo: u32, n_hi: u32) -> (Acc, [CosBounds; 2]) {
+        let one = 1u64 << self.p.f_in;
+        let mut want = Acc::default();
+        let mut cos = [CosBounds::default(), CosBounds::default()];
+        for n in n_lo..=n_hi {
+            let coef = self.coef(n);
+            let mut prev: Option<(u128, u128)> = None;
+            for x in 0..=one {
+                let (lobe, out, e_cs, e_cos) = self.sample(x, n, coef);
+                let n16 = n as u16;
+                want.lobe_cs16.add(e_cs[0], x, n16, self.nl);
+                want.out_cs16.add(e_cs[1], x, n16, self.nl);
+                cos[0].add(e_cos[0]);
+                cos[1].add(e_cos[1]);
+                let h = if x == 0 || x == one { 1 } else { 2 };
+                want.albedo_sum[(n - N_MIN) as usize] +=
+                    out * energy_weight(self.cfg.model, x, self.p.f_in) as u128 * h;
+                if let Some((pl, po)) = prev {
+                    want.lobe_decreases += (lobe < pl) as u64;
+                    want.out_decreases += (out < po) as u64;
+                }
+                prev = Some((lobe, out));
+            }
+        }
+        want.pairs = (n_hi - n_lo + 1) as u64 * one;
+        (want, cos)
+    }
+}
+
+/// `got` (an exhaustive sweep of `c` over `n_lo..=n_hi`) against the brute force: every
+/// accumulator equal except the cos^n statistics, which must lie within their bounds.
+fn assert_matches_brute_force(got: &Acc, c: &Config, n_lo: u32, n_hi: u32, name: &str) {
+    let b = Brute::new(c);
+    let (want, cos) = b.run(n_lo, n_hi);
+    assert_eq!(got.lobe_cs16, want.lobe_cs16, "{name}: lobe vs cs_16");
+    assert_eq!(got.out_cs16, want.out_cs16, "{name}: output vs cs_16");
+    assert_eq!(got.albedo_sum, want.albedo_sum, "{name}: energy sums");
+    assert_eq!(
+        got.lobe_decreases, want.lobe_decreases,
+        "{name}: lobe decreases"
+    );
+    assert_eq!(
+        got.out_decreases, want.out_decreases,
+        "{name}: output decreases"
+    );
+    assert_eq!(got.pairs, want.pairs, "{name}: pairs");
+    let lobe = format!("{name}: lobe vs cos^n");
+    cos[0].check(
+        &got.lobe_cos_n,
+        |x, n| b.sample(x, n, b.coef(n)).3[0],
+        &lobe,
+    );
+    let out = format!("{name}: output vs cos^n");
+    cos[1].check(&got.out_cos_n, |x, n| b.sample(x, n, b.coef(n)).3[1], &out);
+}
+
+/// The sweep's incremental cos^n (`CosPow`: a restart at the first n of each chunk's group
+/// of `N_GROUP` exponents, then one multiply by x per n) against `reference::cos_n` (powf)
+/// for every code of several widths and every n, within the bound derived in
+/// `src/sweep/refs.rs` (not fitted: the worst observed fraction of it is printed).
 #[test]
-fn fast_sweep_statistics_equal_a_brute_force_loop_exactly() {
-    let mut big = Config::uniform("big", 20, Round::HalfEven, Model::Phong, CoefSource::Paper);
-    big.input.frac = 5;
-    big.mul.frac = 6;
+fn incremental_cos_n_is_within_its_derived_bound_of_powf() {
+    for (f, n_lo) in [(6, N_MIN), (10, N_MIN), (10, 47), (16, N_MIN)] {
+        let one = 1u64 << f;
+        let xs: Vec<f64> = (0..=one).map(|x| x as f64 / one as f64).collect();
+        let ln: Vec<f64> = xs
+            .iter()
+            .map(|&x| if x > 0.0 { x.ln().abs() } else { 0.0 })
+            .collect();
+        let mut worst = 0f64;
+        for n0 in (n_lo..=N_MAX).step_by(sweep::N_GROUP as usize) {
+            let mut c = CosPow::new(xs.clone(), n0);
+            for n in n0..(n0 + sweep::N_GROUP).min(N_MAX + 1) {
+                for (i, &v) in c.values().iter().enumerate() {
+                    let r = reference::cos_n(xs[i], n as f64);
+                    let b = cos_n_bound(n0 as f64 * ln[i], n - n0, r);
+                    let err = (v - r).abs();
+                    assert!(
+                        err <= b,
+                        "{f} bits, x = {i}, n = {n} (from {n0}): {v:e} vs {r:e}, bound {b:e}"
+                    );
+                    worst = worst.max(err / b);
+                }
+                c.step();
+            }
+        }
+        eprintln!("cos^n, {f} bits from n = {n_lo}: worst error {worst:.3} of the bound");
+    }
+}
+
+/// An exhaustive sweep of `c` over `n_lo..=n_hi`, skipping as `plan` says.
+fn exhaustive(c: &Config, n_lo: u32, n_hi: u32, plan: SkipPlan) -> sweep::ConfigRun {
+    let sp = spec(n_lo, n_hi, Mode::Exhaustive);
+    sweep::run_config_with(c, &sp, Shard::ALL, &|_| {}, plan).unwrap()
+}
+
+/// `c` with its lobe chain starting from few bits (`f_in`, the multiply one more): a coarse
+/// lobe at a fine output, errors of many output LSBs.
+fn coarse(mut c: Config, f_in: u32) -> Config {
+    c.input.frac = f_in;
+    c.mul.frac = f_in + 1;
+    c
+}
+
+/// The fast exhaustive sweep (vectorized row statistics, narrow sums only) against the
+/// brute-force loop over `Pipeline::eval`, for a plain and a modified model (N·L stage).
+#[test]
+fn fast_sweep_statistics_match_a_brute_force_loop() {
     let cfgs = [
         Config::uniform("b8", 8, Round::HalfEven, Model::Phong, CoefSource::Paper),
         Config::uniform(
@@ -339,80 +514,75 @@ fn fast_sweep_statistics_equal_a_brute_force_loop_exactly() {
             Model::PhongModified,
             CoefSource::Exact,
         ),
-        big,
     ];
-    let (n_lo, n_hi) = (16u32, 200u32);
     for c in &cfgs {
-        let p = Pipeline::new(c).unwrap();
-        let one = 1u64 << p.f_in;
-        let r =
-            sweep::run_config(c, &spec(n_lo, n_hi, Mode::Exhaustive), Shard::ALL, &|_| {}).unwrap();
-        let want = brute_force_acc(c, n_lo, n_hi);
-        let got = &r.acc;
-        assert_eq!(got.lobe_cs16, want.lobe_cs16, "{}", c.name);
-        assert_eq!(got.lobe_cos_n, want.lobe_cos_n, "{}", c.name);
-        assert_eq!(got.out_cs16, want.out_cs16, "{}", c.name);
-        assert_eq!(got.out_cos_n, want.out_cos_n, "{}", c.name);
-        assert_eq!(got.albedo_sum, want.albedo_sum, "{}", c.name);
-        assert_eq!(got.lobe_decreases, want.lobe_decreases, "{}", c.name);
-        assert_eq!(got.out_decreases, want.out_decreases, "{}", c.name);
-        assert_eq!(got.pairs, (n_hi - n_lo + 1) as u64 * one, "{}", c.name);
+        let r = exhaustive(c, N_MIN, 200, SkipPlan::Planned);
+        assert_matches_brute_force(&r.acc, c, N_MIN, 200, &c.name);
+        assert_eq!(
+            (r.paths.wide_rows, r.paths.scalar_rows),
+            (0, 0),
+            "{}",
+            c.name
+        );
     }
 }
 
 /// The exhaustive sweep skips the codes below a cutoff per n (lobe and output 0, cs_16
 /// exactly 0, cos^n below the sums' resolution) and adds them in bulk: against the brute-force
-/// loop, every accumulator equal, for large n (most codes skipped), small n (cos^n not
-/// negligible just below the lit range), low and high widths (6 to 24 bits), a coefficient
-/// with a large output scale, and a modified model (N·L stage).
+/// loop for large n (most codes skipped), small n (cos^n not negligible just below the lit
+/// range), low and high widths (6 to 24 bits), a coefficient with a large output scale, and a
+/// modified model (N·L stage); and sharded (chunk boundaries inside the skipped range) equal
+/// to unsharded.
 #[test]
-fn skipped_unlit_codes_equal_a_brute_force_loop_exactly() {
-    let mut big = Config::uniform("big", 20, Round::HalfEven, Model::Phong, CoefSource::Paper);
-    big.input.frac = 5;
-    big.mul.frac = 6;
+fn skipped_unlit_codes_match_a_brute_force_loop() {
     let u = |w, r, m, c| Config::uniform("u", w, r, m, c);
+    let big = coarse(u(20, Round::HalfEven, Model::Phong, CoefSource::Paper), 5);
     let cases = [
         (
             u(6, Round::Trunc, Model::Phong, CoefSource::Paper),
-            16,
-            1024,
+            N_MIN,
+            N_MAX,
         ),
         (
             u(6, Round::HalfEven, Model::BlinnPhong, CoefSource::Exact),
-            16,
-            1024,
+            N_MIN,
+            N_MAX,
         ),
         (
             u(8, Round::HalfEven, Model::Phong, CoefSource::Paper),
-            16,
+            N_MIN,
             40,
         ),
         (
             u(10, Round::Ceil, Model::BlinnPhong, CoefSource::Exact),
-            16,
-            1024,
+            N_MIN,
+            N_MAX,
         ),
         (
             u(9, Round::Trunc, Model::PhongModified, CoefSource::Exact),
-            16,
-            1024,
+            N_MIN,
+            N_MAX,
         ),
-        (big, 16, 1024),
+        (big, N_MIN, N_MAX),
         (
             u(12, Round::HalfUp, Model::Phong, CoefSource::Classical),
             30,
-            1024,
+            N_MAX,
         ),
         (
             u(16, Round::HalfEven, Model::Phong, CoefSource::Paper),
             960,
-            1024,
+            N_MAX,
         ),
-        (u(16, Round::Trunc, Model::Phong, CoefSource::Paper), 16, 24),
+        (
+            u(16, Round::Trunc, Model::Phong, CoefSource::Paper),
+            N_MIN,
+            24,
+        ),
         (
             u(24, Round::Trunc, Model::Phong, CoefSource::Paper),
-            1024,
-            1024,
+            N_MAX,
+            N_MAX,
         ),
         (
             u(24, Round::HalfEven, Model::Phong, CoefSource::Paper),
@@ -423,13 +593,8 @@ fn skipped_unlit_codes_equal_a_brute_force_loop_exactly() {
     for (c, n_lo, n_hi) in &cases {
         let (n_lo, n_hi) = (*n_lo, *n_hi);
         let name = format!("{:?} {n_lo}..={n_hi}", c);
-        let got = sweep::run_config(c, &spec(n_lo, n_hi, Mode::Exhaustive), Shard::ALL, &|_| {})
-            .unwrap()
-            .acc;
-        let mut want = brute_force_acc(c, n_lo, n_hi);
-        want.chunks = got.chunks.clone();
-        assert_eq!(got, want, "{name}");
-        // sharded (chunk boundaries inside the skipped range) == unsharded
+        let got = exhaustive(c, n_lo, n_hi, SkipPlan::Planned).acc;
+        assert_matches_brute_force(&got, c, n_lo, n_hi, &name);
         let shards: Vec<_> = (0..3)
             .map(|k| {
                 sweep::run(
@@ -445,51 +610,100 @@ fn skipped_unlit_codes_equal_a_brute_force_loop_exactly() {
     }
 }
 
-/// Rows whose output errors exceed the narrow fast path's 2^17 LSB take the wide exact path
-/// (fixed-point sums split into high and low parts) instead of the scalar fallback: against
-/// the brute-force loop, every accumulator equal, for a large coefficient with few input
-/// fraction bits (errors ≈ 2^20 LSB vs cs_16 and cos^n) and 24-bit configs vs cos^n at small
-/// and large n; each run's own path counts show that its rows took the wide path.
+/// Rows whose errors reach the narrow sums' 2^17 LSB take the wide exact path (fixed-point
+/// sums split into high and low parts), rows whose errors reach 2^33 LSB the scalar
+/// per-sample definition: against the brute-force loop, for a large coefficient with few
+/// input fraction bits (errors ≈ 2^20 LSB vs cs_16 and cos^n), 24-bit configs vs cos^n at
+/// small and large n, and a saturating 30-bit output from a 5-bit input (errors ≈ 2^37 LSB); each run's
+/// own path counts show which path its rows took.
 #[test]
-fn wide_error_rows_equal_a_brute_force_loop_exactly() {
-    let mut big = Config::uniform("big", 20, Round::HalfEven, Model::Phong, CoefSource::Paper);
-    big.input.frac = 5;
-    big.mul.frac = 6;
-    let mut big_t = Config::uniform(
-        "big_t",
-        22,
-        Round::Trunc,
-        Model::BlinnPhong,
-        CoefSource::Exact,
-    );
-    big_t.input.frac = 6;
+fn wide_and_scalar_rows_match_a_brute_force_loop() {
     let u = |w, r, m, c| Config::uniform("u", w, r, m, c);
+    let big = coarse(u(20, Round::HalfEven, Model::Phong, CoefSource::Paper), 5);
+    let mut big_t = u(22, Round::Trunc, Model::BlinnPhong, CoefSource::Exact);
+    big_t.input.frac = 6;
+    // the output saturates at 2 where c(n)·cos^n reaches about 170
+    let mut huge = coarse(u(30, Round::HalfEven, Model::Phong, CoefSource::Paper), 5);
+    let cm = huge.coef_mul.as_mut().unwrap();
+    (cm.int, cm.const_int) = (1, Some(8));
     let cases = [
-        (big, 16, 1024),
-        (big_t, 16, 600),
+        (big, N_MIN, N_MAX, false),
+        (big_t, N_MIN, 600, false),
         (
             u(24, Round::Trunc, Model::Phong, CoefSource::Paper),
             1000,
             1000,
+            false,
         ),
         (
             u(24, Round::HalfEven, Model::PhongModified, CoefSource::Exact),
             300,
             300,
+            false,
         ),
+        (huge, N_MIN, N_MAX, true),
     ];
-    for (c, n_lo, n_hi) in &cases {
+    for (c, n_lo, n_hi, scalar) in &cases {
         let (n_lo, n_hi) = (*n_lo, *n_hi);
         let name = format!("{:?} {n_lo}..={n_hi}", c);
-        let r =
-            sweep::run_config(c, &spec(n_lo, n_hi, Mode::Exhaustive), Shard::ALL, &|_| {}).unwrap();
-        let mut want = brute_force_acc(c, n_lo, n_hi);
-        want.chunks = r.acc.chunks.clone();
-        assert_eq!(r.acc, want, "{name}");
+        let r = exhaustive(c, n_lo, n_hi, SkipPlan::Planned);
+        assert_matches_brute_force(&r.acc, c, n_lo, n_hi, &name);
         eprintln!(
-            "{name}: {:?}, max |e| out vs cos^n {} LSB",
-            r.paths, want.out_cos_n.max_lsb
+            "{} {n_lo}..={n_hi}: {:?}, max |e| output vs cos^n {} LSB",
+            c.name, r.paths, r.acc.out_cos_n.max_lsb
         );
         assert!(r.paths.wide_rows > 0, "{name}: no row took the wide path");
+        assert_eq!(r.paths.scalar_rows > 0, *scalar, "{name}: scalar rows");
+    }
+}
+
+/// The skip plan's safety net: a run that skipped codes is redone without skipping when a
+/// measured maximum could hide among them. A 4-bit config at n = 1024 needs it for real:
+/// only x = 1 is lit, where the lobe is exact, so every error vs cs_16 is 0 and the maximum
+/// ties at every code — the smallest (n, x), a skipped code, must win. Forced on configs
+/// where skipping is exact, the rerun equals both the skipping run and a run that never
+/// skips.
+#[test]
+fn rerun_without_skipping_equals_a_run_that_never_skips() {
+    let c4 = Config::uniform("u4", 4, Round::Trunc, Model::Phong, CoefSource::Paper);
+    let r = exhaustive(&c4, N_MAX, N_MAX, SkipPlan::Planned);
+    assert!(
+        r.paths.reran_unskipped,
+        "the 4-bit sweep at n = {N_MAX} must rerun"
+    );
+    let never = exhaustive(&c4, N_MAX, N_MAX, SkipPlan::Never);
+    assert!(!never.paths.reran_unskipped);
+    assert_eq!(r.acc, never.acc);
+    let am = r.acc.lobe_cs16.argmax.unwrap();
+    assert_eq!(
+        (r.acc.lobe_cs16.max_lsb, am.n as u32, am.x),
+        (0.0, N_MAX, 0)
+    );
+    assert_matches_brute_force(&r.acc, &c4, N_MAX, N_MAX, "u4");
+    let u = |w, r, m, c| Config::uniform("u", w, r, m, c);
+    for (c, n_lo) in [
+        (
+            u(8, Round::HalfEven, Model::Phong, CoefSource::Paper),
+            N_MIN,
+        ),
+        (
+            u(9, Round::Trunc, Model::PhongModified, CoefSource::Exact),
+            N_MIN,
+        ),
+        (
+            u(12, Round::HalfUp, Model::Phong, CoefSource::Classical),
+            30,
+        ),
+    ] {
+        let planned = exhaustive(&c, n_lo, N_MAX, SkipPlan::Planned);
+        assert!(
+            !planned.paths.reran_unskipped,
+            "{c:?}: skipping is exact here"
+        );
+        let forced = exhaustive(&c, n_lo, N_MAX, SkipPlan::ForceRerun);
+        assert!(forced.paths.reran_unskipped, "{c:?}");
+        let never = exhaustive(&c, n_lo, N_MAX, SkipPlan::Never);
+        assert_eq!(forced.acc, never.acc, "{c:?}");
+        assert_eq!(planned.acc, never.acc, "{c:?}");
     }
 }
