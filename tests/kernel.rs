@@ -1,13 +1,19 @@
 //! Every kernel code path (scalar, AVX2, AVX-512 where the CPU has them; narrow u32 and wide
 //! u128) is bit-identical to the tapped scalar model `Pipeline::eval`, on random configs and
-//! inputs plus the hard cases; and the hex writer matches `format!`.
+//! inputs plus the hard cases; the sweep's row statistics (`row_sums`) and energy sums
+//! (`energy_sum`) on every ISA equal their plain scalar definitions; an ISA this CPU lacks is
+//! reported as `SKIPPED` in the test output; and the hex writer matches `format!`.
 
 use glint::datapath::{CoefSource, Config, Pipeline};
 use glint::format::{Overflow, Round};
 use glint::kernel::hex::{line_digits, write_hex_lines, Field};
+use glint::kernel::stats::{ErrRow, Row, RowSums, Sample, EXACT_BELOW, WIDE_BELOW};
 use glint::kernel::{Isa, Kernel};
-use glint::reference::Model;
+use glint::reference::{self, Model};
+use glint::sweep::{SQ_SCALE, SUM_SCALE};
 use proptest::prelude::*;
+use std::io::Write;
+use std::sync::Mutex;
 
 mod common;
 use common::config;
@@ -61,6 +67,32 @@ fn inputs(p: &Pipeline, len: usize, seed: u64) -> (Vec<u64>, Vec<u16>, Vec<u64>)
     (x, n, nl)
 }
 
+/// The kernels of `p` for every ISA this CPU has. Each ISA it lacks is reported once per
+/// test as `SKIPPED: …`, written to stderr directly (past the harness's capture of
+/// `eprintln!`) so that it shows in the output of a passing `cargo test`.
+fn kernels(p: &Pipeline, test: &'static str) -> Vec<(Isa, Kernel)> {
+    static REPORTED: Mutex<Vec<(&str, Isa)>> = Mutex::new(Vec::new());
+    let mut v = vec![];
+    for isa in Isa::ALL {
+        match Kernel::with_isa(p, isa) {
+            Some(k) => v.push((isa, k)),
+            None => {
+                let mut r = REPORTED.lock().unwrap();
+                if !r.contains(&(test, isa)) {
+                    r.push((test, isa));
+                    let _ = writeln!(
+                        std::io::stderr(),
+                        "SKIPPED: {test}: ISA {} is not available on this CPU",
+                        isa.name()
+                    );
+                }
+            }
+        }
+    }
+    assert_eq!(v[0].0, Isa::Scalar, "the scalar path always runs");
+    v
+}
+
 /// Check every available ISA and entry point against `Pipeline::eval`.
 fn check(p: &Pipeline, len: usize, seed: u64) -> Result<(), TestCaseError> {
     let (x, n, nl) = inputs(p, len, seed);
@@ -71,10 +103,7 @@ fn check(p: &Pipeline, len: usize, seed: u64) -> Result<(), TestCaseError> {
             (t.lobe, t.out)
         })
         .collect();
-    for isa in Isa::ALL {
-        let Some(k) = Kernel::with_isa(p, isa) else {
-            continue;
-        };
+    for (isa, k) in kernels(p, "kernel entry points vs Pipeline::eval") {
         prop_assert_eq!(k.isa(), isa.name());
         let mut lobe = vec![u64::MAX; len];
         k.lobe(&x, &n, &mut lobe);
@@ -223,4 +252,205 @@ proptest! {
         }
         prop_assert_eq!(String::from_utf8(buf).unwrap(), want);
     }
+}
+
+/// The plain scalar definition of [`Kernel::row_sums`] for a row whose `d` is `1 − x` and
+/// whose `a` is `n/16`: per measured sample the four errors against
+/// `reference::cs16(x, n)` and the row's cos^n, each reduced by the definitions of
+/// `kernel::stats::ErrRow` (the counts and sums of `sweep::Stats::add`; the maximum's bits;
+/// `max_from`, the start of the 256-sample block from `first` holding the first maximum;
+/// the blocks whose maximum reaches `EXACT_BELOW`); the decreases over every pair of the row;
+/// the energy over the measured samples.
+fn row_model<O: Copy + Into<u64>>(r: &Row<O>, x: &[f64], n: u32) -> RowSums {
+    let len = r.lobe.len();
+    let u = |v: &[O], i: usize| -> u64 { v[i].into() };
+    let mut s = RowSums::default();
+    for i in 1..len {
+        s.lobe_dec += (u(r.lobe, i) < u(r.lobe, i - 1)) as u64;
+        s.out_dec += (u(r.out, i) < u(r.out, i - 1)) as u64;
+    }
+    let errs: Vec<[f64; 4]> = (r.first..len)
+        .map(|i| {
+            let cs = reference::cs16(x[i], n as f64);
+            let (lf, of, cn) = (u(r.lobe, i) as f64, u(r.out, i) as f64, r.cpow[i]);
+            [
+                lf - cs * r.lobe_scale,
+                lf - cn * r.lobe_scale,
+                of - r.c * cs * r.out_scale,
+                of - r.c * cn * r.out_scale,
+            ]
+        })
+        .collect();
+    for (k, er) in s.err.iter_mut().enumerate() {
+        let e: Vec<f64> = errs.iter().map(|v| v[k]).collect();
+        let mut m = ErrRow::default();
+        for &e in &e {
+            m.exact += (e.abs() <= 0.5) as u64;
+            m.faithful += (e.abs() < 1.0) as u64;
+            m.sum += (e * SUM_SCALE) as i64 as i128;
+            m.sumsq += (e * e * SQ_SCALE) as u128;
+        }
+        let max = e.iter().fold(0f64, |a, e| a.max(e.abs()));
+        m.max_bits = max.to_bits();
+        if max > 0.0 {
+            let i = e.iter().position(|e| e.abs() == max).unwrap();
+            m.max_from = r.first + i / 256 * 256;
+        }
+        m.wide_blocks = e
+            .chunks(256)
+            .filter(|b| b.iter().any(|e| e.abs() >= EXACT_BELOW))
+            .count() as u64;
+        *er = m;
+    }
+    s.albedo = (r.first..len)
+        .map(|i| u(r.out, i) as u128 * ((r.hw_hi[i] as u128) << 32 | r.hw_lo[i] as u128))
+        .sum();
+    s
+}
+
+/// One random row: `len` samples measured from `first`, with lobe and output values near
+/// the references (errors of a few LSBs) or anywhere below `2^bits` (errors up to the
+/// scales: `2^17` and more takes the wide sums, `2^33` and more leaves the sums undefined).
+struct RowData<O> {
+    x: Vec<f64>,
+    d: Vec<f64>,
+    cpow: Vec<f64>,
+    lobe: Vec<O>,
+    out: Vec<O>,
+    hw_lo: Vec<u32>,
+    hw_hi: Vec<u32>,
+    first: usize,
+    n: u32,
+    c: f64,
+    lobe_scale: f64,
+    out_scale: f64,
+}
+
+impl<O: Copy + Into<u64> + TryFrom<u64>> RowData<O> {
+    fn new(r: &mut Rng, len: usize, bits: u32, scales: (u32, u32), near: bool) -> RowData<O> {
+        let fin = 4 + r.below(20) as u32;
+        let n = 16 + r.below(1009) as u32;
+        let x: Vec<f64> = (0..len)
+            .map(|_| r.below((1 << fin) + 1) as f64 / (1u64 << fin) as f64)
+            .collect();
+        let c = r.below(200_000) as f64 / 1000.0;
+        let (ls, os) = ((scales.0 as f64).exp2(), (scales.1 as f64).exp2());
+        let cpow: Vec<f64> = x.iter().map(|&x| reference::cos_n(x, n as f64)).collect();
+        let max = (1u64 << bits) - 1;
+        let mut val = |want: f64| -> O {
+            let v = if near {
+                (want.round() as u64)
+                    .saturating_add(r.below(7))
+                    .saturating_sub(3)
+            } else {
+                r.below(max)
+            };
+            O::try_from(v.min(max)).ok().unwrap()
+        };
+        let cs: Vec<f64> = x.iter().map(|&x| reference::cs16(x, n as f64)).collect();
+        let lobe = cs.iter().map(|&v| val(v * ls)).collect();
+        let out = cs.iter().map(|&v| val(c * v * os)).collect();
+        RowData {
+            d: x.iter().map(|&x| 1.0 - x).collect(),
+            hw_lo: (0..len).map(|_| r.below(1 << 32) as u32).collect(),
+            hw_hi: (0..len).map(|_| r.below(1 << 16) as u32).collect(),
+            first: [0, 1, len / 3, len][r.below(4) as usize].min(len),
+            x,
+            cpow,
+            lobe,
+            out,
+            n,
+            c,
+            lobe_scale: ls,
+            out_scale: os,
+        }
+    }
+}
+
+impl<O> RowData<O> {
+    fn row(&self) -> Row<'_, O> {
+        Row {
+            lobe: &self.lobe,
+            out: &self.out,
+            first: self.first,
+            d: &self.d,
+            cpow: &self.cpow,
+            hw_lo: &self.hw_lo,
+            hw_hi: &self.hw_hi,
+            a: self.n as f64 / 16.0,
+            c: self.c,
+            lobe_scale: self.lobe_scale,
+            out_scale: self.out_scale,
+        }
+    }
+}
+
+/// `Kernel::row_sums` of `rows` on every ISA against [`row_model`]: every field equal, the
+/// sums only where the row's |errors| stay below `WIDE_BELOW` (beyond it they are documented
+/// as inexact and the sweep redoes them). Returns how many statistics took the wide sums and
+/// how many were beyond `WIDE_BELOW`, to show that the rows exercise both.
+fn check_rows<O: Sample + Into<u64>>(p: &Pipeline, rows: &[RowData<O>]) -> (u64, u64) {
+    let (mut wide, mut beyond) = (0, 0);
+    for (isa, k) in kernels(p, "row_sums and energy_sum vs their scalar definitions") {
+        for (j, d) in rows.iter().enumerate() {
+            let row = d.row();
+            let want = row_model(&row, &d.x, d.n);
+            let mut got = RowSums::default();
+            k.row_sums(&row, &mut got);
+            let what = format!(
+                "isa {} row {j} (len {}, first {})",
+                isa.name(),
+                d.x.len(),
+                d.first
+            );
+            assert_eq!(
+                (got.lobe_dec, got.out_dec, got.albedo),
+                (want.lobe_dec, want.out_dec, want.albedo),
+                "{what}"
+            );
+            for (s, (g, w)) in got.err.iter().zip(&want.err).enumerate() {
+                if w.max_abs() < WIDE_BELOW {
+                    assert_eq!(g, w, "{what} statistic {s}");
+                    wide += (w.wide_blocks > 0) as u64;
+                } else {
+                    let strip = |e: &ErrRow| ErrRow {
+                        sum: 0,
+                        sumsq: 0,
+                        ..*e
+                    };
+                    assert_eq!(strip(g), strip(w), "{what} statistic {s}");
+                    beyond += 1;
+                }
+            }
+            let energy = k.energy_sum(&d.out, &d.hw_lo, &d.hw_hi);
+            let want: u128 = (d.out.iter().zip(&d.hw_lo).zip(&d.hw_hi))
+                .map(|((&o, &l), &h)| o.into() as u128 * ((h as u128) << 32 | l as u128))
+                .sum();
+            assert_eq!(energy, want, "{what}: energy_sum");
+        }
+    }
+    (wide, beyond)
+}
+
+/// `row_sums` and `energy_sum` per ISA, u32 and u64 samples, rows of every length class
+/// (empty, below, at and above the 256-sample block and the 4096-sample energy block), near
+/// and far from the references, at scales that keep the narrow sums, need the wide ones, or
+/// exceed them.
+#[test]
+fn row_sums_and_energy_sum_match_their_scalar_definitions_on_every_isa() {
+    let p = Pipeline::new(&Config::preset("q16").unwrap()).unwrap();
+    let mut r = Rng(11);
+    let lens = [0usize, 1, 7, 255, 256, 257, 1000, 4097];
+    let mut rows32 = vec![];
+    let mut rows64 = vec![];
+    for (i, &len) in lens.iter().cycle().take(96).enumerate() {
+        let near = i % 2 == 0;
+        let scales = [(8, 8), (16, 20), (24, 30), (31, 31), (40, 36), (12, 26)][i / 2 % 6];
+        rows32.push(RowData::<u32>::new(&mut r, len, 32, scales, near));
+        rows64.push(RowData::<u64>::new(&mut r, len, 48, scales, near));
+    }
+    let (w32, b32) = check_rows(&p, &rows32);
+    let (w64, b64) = check_rows(&p, &rows64);
+    eprintln!("wide statistics {w32} + {w64}, beyond the wide range {b32} + {b64}");
+    assert!(w32 > 0 && w64 > 0 && b32 > 0 && b64 > 0);
 }
