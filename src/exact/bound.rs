@@ -81,7 +81,7 @@ pub fn f64_ref(form: F64Form, k: u64, f_in: u32, n: u32) -> f64 {
     match form {
         F64Form::Cs16 => {
             let a = n as f64 / 16.0;
-            crate::kernel::stats::pow16(1.0 - a * (1.0 - x))
+            crate::reference::pow16(1.0 - a * (1.0 - x))
         }
         F64Form::CosNExpLn { steps } => {
             assert!(steps < n, "cos^n restart: steps {steps} ≥ n {n}");
