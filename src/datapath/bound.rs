@@ -38,20 +38,11 @@ pub fn rounding_error(r: &Requant) -> f64 {
     }
 }
 
-impl Pipeline {
-    /// The bound `e_4` of the module docs: `|lobe − cs_16(x_q, n)| ≤ bound` for every input.
-    ///
-    /// ```
-    /// use glint::datapath::{Config, Pipeline};
-    /// let p = Pipeline::new(&Config::preset("q16").unwrap()).unwrap();
-    /// // trunc everywhere: 16 + 8 + 4 + 2 + 1 LSBs of 2^-16
-    /// assert_eq!(p.lobe_error_bound(), 31.0 / 65536.0);
-    /// ```
-    pub fn lobe_error_bound(&self) -> f64 {
-        let mut e = rounding_error(&self.mul);
-        for r in &self.sq {
-            e = 2.0 * e + rounding_error(r);
-        }
-        e
+/// The bound `e_4` of the module docs (see [`Pipeline::lobe_error_bound`]).
+pub(super) fn lobe_error_bound(p: &Pipeline) -> f64 {
+    let mut e = rounding_error(&p.mul);
+    for r in &p.sq {
+        e = 2.0 * e + rounding_error(r);
     }
+    e
 }

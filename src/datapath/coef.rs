@@ -1,6 +1,8 @@
-//! The quantized normalization coefficient c(n), n = 16..=1024.
+//! The quantized normalization coefficient c(n), n = 16..=1024: linear constants or a per-n
+//! table, and the `safe` constants derived from the pipeline's lobe chain.
 
 use super::config::{CoefSource, Config};
+use super::energy::{energy_sums, ENERGY_WEIGHT_FRAC};
 use super::Pipeline;
 use crate::error::{Error, Result};
 use crate::format::{Format, Overflow, Round};
@@ -77,8 +79,10 @@ fn linear_of(source: CoefSource, model: Model) -> Option<Linear> {
     }
 }
 
-/// Build the quantized coefficient for a normalized config with a `coef_mul` stage.
-pub(crate) fn build(cfg: &Config) -> Result<Coefficient> {
+/// Build the quantized coefficient for a normalized config with a `coef_mul` stage. `chain`
+/// is the config's lobe chain (the pipeline without its coefficient multiply), from which the
+/// `safe` constants are derived.
+pub(super) fn build(chain: &Pipeline, cfg: &Config) -> Result<Coefficient> {
     let cm = cfg.coef_mul.expect("coef_mul present");
     let (int, frac) = (cm.const_int.unwrap(), cm.const_frac.unwrap());
     let round = cm.const_round.unwrap();
@@ -89,24 +93,20 @@ pub(crate) fn build(cfg: &Config) -> Result<Coefficient> {
         wide.from_f64(v, round, Overflow::Saturate)
             .expect("finite coefficient") as u128
     };
-    let safe = (cfg.coef == CoefSource::Safe).then(|| safe_constants(cfg, frac));
-    let (form, table): (CoefForm, Vec<u128>) = match linear_of(cfg.coef, cfg.model) {
-        _ if safe.is_some() => {
-            let (a, b) = safe.unwrap()?;
-            let t = (N_MIN..=N_MAX).map(|n| a * n as u128 + b).collect();
-            (CoefForm::Linear { a, b }, t)
-        }
-        Some(lin) => {
-            let (a, b) = (q(lin.slope()), q(lin.intercept()));
-            let t = (N_MIN..=N_MAX).map(|n| a * n as u128 + b).collect();
-            (CoefForm::Linear { a, b }, t)
-        }
-        None => {
-            let t = (N_MIN..=N_MAX)
-                .map(|n| q(coef_f64(cfg.coef, cfg.model, n as f64)))
-                .collect();
-            (CoefForm::Table, t)
-        }
+    let linear = |a: u128, b: u128| {
+        let t = (N_MIN..=N_MAX).map(|n| a * n as u128 + b).collect();
+        (CoefForm::Linear { a, b }, t)
+    };
+    let (form, table): (CoefForm, Vec<u128>) = if cfg.coef == CoefSource::Safe {
+        let (a, b) = safe_constants(chain, cfg, frac)?;
+        linear(a, b)
+    } else if let Some(lin) = linear_of(cfg.coef, cfg.model) {
+        linear(q(lin.slope()), q(lin.intercept()))
+    } else {
+        let t = (N_MIN..=N_MAX)
+            .map(|n| q(coef_f64(cfg.coef, cfg.model, n as f64)))
+            .collect();
+        (CoefForm::Table, t)
     };
     let max = *table.iter().max().unwrap();
     if max > format.max_raw() as u128 {
@@ -129,100 +129,12 @@ pub(crate) fn build(cfg: &Config) -> Result<Coefficient> {
     })
 }
 
-/// Fraction bits of [`energy_weight`].
-pub const ENERGY_WEIGHT_FRAC: u32 = 32;
+/// The widest input for which the `safe` constants are derived (from every lit input code ×
+/// every n: about 66·2^F evaluations of the scalar model).
+pub const SAFE_MAX_INPUT_FRAC: u32 = 20;
 
-/// The measure of the hemispherical integral in the lobe's cosine x, for input code `x_raw`
-/// (UQ1.`f_in`), as a raw value with [`ENERGY_WEIGHT_FRAC`] fraction bits.
-///
-/// With x = cos θ (Phong models, NDF, heightfield) `sin θ dθ = dx`, so the weight is 1, times
-/// x = cos θ for the modified Phong and heightfield models. For the two Blinn-Phong RDF models
-/// the lobe is in x = cos(θ/2), so cos θ = 2x² − 1 and `sin θ dθ = 4x dx` over
-/// x ∈ [1/√2, 1]; the modified model adds the factor 2x² − 1. This is the integrand of
-/// [`crate::reference::lobe_integral`] in the cosine domain, so `coef · 2π · Σ lobe·w·dx ≈ 1`.
-///
-/// ```
-/// use glint::{datapath::energy_weight, reference::Model};
-/// assert_eq!(energy_weight(Model::Phong, 3, 8), 1 << 32);
-/// assert_eq!(energy_weight(Model::PhongModified, 128, 8), 1 << 31); // x = 0.5
-/// assert_eq!(energy_weight(Model::BlinnPhong, 128, 8), 0); // below 1/√2
-/// assert_eq!(energy_weight(Model::BlinnPhong, 256, 8), 4 << 32); // 4x at x = 1
-/// ```
-pub fn energy_weight(model: Model, x_raw: u64, f_in: u32) -> u64 {
-    let x = x_raw as f64 / (f_in as f64).exp2();
-    let w = match model {
-        Model::Phong | Model::BlinnPhongNdf => 1.0,
-        Model::PhongModified | Model::BlinnPhongHeightfield => x,
-        Model::BlinnPhong | Model::BlinnPhongModified => {
-            let c = 2.0 * x * x - 1.0;
-            if c < 0.0 {
-                0.0
-            } else if model == Model::BlinnPhong {
-                4.0 * x
-            } else {
-                4.0 * x * c
-            }
-        }
-    };
-    (w * (ENERGY_WEIGHT_FRAC as f64).exp2()).round() as u64
-}
-
-impl Pipeline {
-    /// The first input code whose lobe is not 0 (the lobe is non-decreasing in x because
-    /// every stage rounds monotonically, so every code below it has lobe 0 and output 0).
-    pub fn first_lit(&self, n: u32) -> u64 {
-        let one = 1u64 << self.f_in;
-        let (mut lo, mut hi) = (0u64, one);
-        while lo < hi {
-            let mid = lo + (hi - lo) / 2;
-            if self.eval_raw(mid, n, 0).0 > 0 {
-                hi = mid;
-            } else {
-                lo = mid + 1;
-            }
-        }
-        lo
-    }
-
-    /// The energy sums at exponent `n` over the input grid, N·L = 1.0: `(Σ h_k·w_k·out_k,
-    /// Σ_{lit} h_k·w_k)` with `h_k` the half-cells of code k (1 at x = 0 and x = 1, else 2),
-    /// `w_k` the raw [`energy_weight`] and `out_k` the raw output. Only the lit codes
-    /// (from [`Pipeline::first_lit`]) are evaluated.
-    pub fn energy_sums(&self, n: u32) -> (u128, u128) {
-        let one = 1u64 << self.f_in;
-        let nl = self.nl.as_ref().map_or(0, |s| 1u64 << s.input_frac);
-        let model = self.config().model;
-        let (mut s, mut lit) = (0u128, 0u128);
-        for x in self.first_lit(n)..=one {
-            let h = if x == 0 || x == one { 1 } else { 2 };
-            let hw = h * energy_weight(model, x, self.f_in) as u128;
-            s += hw * self.eval_raw(x, n, nl).1;
-            lit += hw;
-        }
-        (s, lit)
-    }
-
-    /// The hemispherical reflectance at n of the bit-accurate output over the input grid
-    /// (N·L = 1.0): `2π · Σ h_k/2 · 2^−F_in · w_k · out_k` (see [`Pipeline::energy_sums`]).
-    ///
-    /// ```
-    /// use glint::datapath::{Config, Pipeline};
-    /// let p = Pipeline::new(&Config::preset("q16").unwrap()).unwrap();
-    /// let r = p.albedo(100);
-    /// assert!(r > 0.95 && r < 1.1, "{r}");
-    /// ```
-    pub fn albedo(&self, n: u32) -> f64 {
-        albedo_of_sum(self, self.energy_sums(n).0)
-    }
-}
-
-/// Turn a raw energy sum (see [`Pipeline::energy_sums`]) into a reflectance.
-pub fn albedo_of_sum(p: &Pipeline, sum: u128) -> f64 {
-    let scale = -((p.f_in + 1 + ENERGY_WEIGHT_FRAC + p.out_format().frac) as f64);
-    2.0 * std::f64::consts::PI * sum as f64 * scale.exp2()
-}
-
-/// The `safe` constants `(A_raw, B_raw)` with `frac` fraction bits.
+/// The `safe` constants `(A_raw, B_raw)` with `frac` fraction bits, from the lobe chain
+/// `chain` of the normalized config `cfg`.
 ///
 /// Let `t_k` be the value entering the coefficient multiply (the lobe, or the N·L product
 /// with N·L = 1.0) at code k, `L(n) = 2π Σ h_k/2·2^−F_in·w_k·t_k` its grid reflectance and
@@ -235,11 +147,7 @@ pub fn albedo_of_sum(p: &Pipeline, sum: u128) -> f64 {
 /// the one whose smallest ratio to t(n) is largest; A and B are then rounded down, which
 /// only lowers c(n). The result is exact for the grid, not an estimate: it is checked
 /// against the bit-accurate outputs by the sweep tests.
-/// The widest input for which the `safe` constants are derived (from every lit input code ×
-/// every n: about 66·2^F evaluations of the scalar model).
-pub const SAFE_MAX_INPUT_FRAC: u32 = 20;
-
-fn safe_constants(cfg: &Config, frac: u32) -> Result<(u128, u128)> {
+fn safe_constants(chain: &Pipeline, cfg: &Config, frac: u32) -> Result<(u128, u128)> {
     if cfg.input.frac > SAFE_MAX_INPUT_FRAC {
         return Err(Error::config(
             &cfg.name,
@@ -249,11 +157,16 @@ fn safe_constants(cfg: &Config, frac: u32) -> Result<(u128, u128)> {
             ),
         ));
     }
-    let mut lc = cfg.clone();
-    lc.coef_mul = None;
-    let lp = Pipeline::new(&lc)?;
+    let target = safe_targets(chain, cfg, frac);
+    let (a, b) = best_line_below(reference::paper_linear(cfg.model), &target);
+    let q = |v: f64| (v.max(0.0) * (frac as f64).exp2()).floor() as u128;
+    Ok((q(a), q(b)))
+}
+
+/// t(n) of [`safe_constants`] for n = 16..=1024 (with a relative margin of 1e-9).
+fn safe_targets(chain: &Pipeline, cfg: &Config, frac: u32) -> Vec<f64> {
     let cm = cfg.coef_mul.expect("coef_mul present");
-    let pre_frac = lp.out_format().frac;
+    let pre_frac = chain.out_format().frac;
     let s = (pre_frac + frac).saturating_sub(cm.frac);
     let ulp = (-(cm.frac as f64)).exp2();
     let u_up = if s == 0 {
@@ -265,25 +178,30 @@ fn safe_constants(cfg: &Config, frac: u32) -> Result<(u128, u128)> {
             _ => ulp / 2.0,
         }
     };
-    let cell = (-((lp.f_in + 1) as f64)).exp2() * (-(ENERGY_WEIGHT_FRAC as f64)).exp2();
+    let cell = (-((chain.f_in + 1) as f64)).exp2() * (-(ENERGY_WEIGHT_FRAC as f64)).exp2();
     let pre_ulp = (-(pre_frac as f64)).exp2();
     let two_pi = 2.0 * std::f64::consts::PI;
-    let target: Vec<f64> = (N_MIN..=N_MAX)
+    (N_MIN..=N_MAX)
         .into_par_iter()
         .map(|n| {
-            let (sum, lit) = lp.energy_sums(n);
+            let (sum, lit) = energy_sums(chain, n);
             let l = two_pi * sum as f64 * cell * pre_ulp;
             let u = two_pi * u_up * lit as f64 * cell;
             (1.0 - u) / l * (1.0 - 1e-9)
         })
-        .collect();
+        .collect()
+}
+
+/// The line `a·n + b` at or below `target` (indexed by n − 16) for every n whose smallest
+/// ratio to the target is largest: the paper's line or the least-squares line through the
+/// target, each scaled down until it touches the target.
+fn best_line_below(paper: Linear, target: &[f64]) -> (f64, f64) {
     let ns: Vec<f64> = (N_MIN..=N_MAX).map(|n| n as f64).collect();
-    let paper = reference::paper_linear(cfg.model);
     // least squares through t(n)
     let m = ns.len() as f64;
     let (sx, sy) = (ns.iter().sum::<f64>(), target.iter().sum::<f64>());
     let sxx: f64 = ns.iter().map(|x| x * x).sum();
-    let sxy: f64 = ns.iter().zip(&target).map(|(x, y)| x * y).sum();
+    let sxy: f64 = ns.iter().zip(target).map(|(x, y)| x * y).sum();
     let slope = (m * sxy - sx * sy) / (m * sxx - sx * sx);
     let icpt = (sy - slope * sx) / m;
     let cands = [(paper.slope(), paper.intercept()), (slope, icpt)];
@@ -291,19 +209,18 @@ fn safe_constants(cfg: &Config, frac: u32) -> Result<(u128, u128)> {
     for (a, b) in cands {
         let k = ns
             .iter()
-            .zip(&target)
+            .zip(target)
             .map(|(n, t)| t / (a * n + b))
             .fold(f64::INFINITY, f64::min);
         let (a, b) = (a * k, b * k);
         let worst = ns
             .iter()
-            .zip(&target)
+            .zip(target)
             .map(|(n, t)| (a * n + b) / t)
             .fold(f64::INFINITY, f64::min);
         if k.is_finite() && k > 0.0 && worst > best.2 {
             best = (a, b, worst);
         }
     }
-    let q = |v: f64| (v.max(0.0) * (frac as f64).exp2()).floor() as u128;
-    Ok((q(best.0), q(best.1)))
+    (best.0, best.1)
 }

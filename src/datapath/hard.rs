@@ -143,130 +143,119 @@ pub fn square_tie_operands(s: u32, limit: u128, count: usize) -> Vec<u128> {
         .collect()
 }
 
-impl Pipeline {
-    /// The value stage `k` (index into [`Pipeline::stages`]) outputs for input x.
-    fn tap_at(&self, x: u64, n: u32, nl: Option<u64>, k: usize) -> u128 {
-        self.eval(x, n, nl).expect("valid inputs").taps[k].bits
-    }
+/// The value stage `k` (index into [`Pipeline::stages`]) outputs for input x.
+fn tap_at(p: &Pipeline, x: u64, n: u32, nl: Option<u64>, k: usize) -> u128 {
+    p.eval(x, n, nl).expect("valid inputs").taps[k].bits
+}
 
-    /// The smallest x whose stage-`k` output is at least `v` (the stages up to `sq4` are
-    /// non-decreasing in x; `sub` and `mul` are non-increasing, handled by the caller).
-    fn bisect_x(&self, n: u32, nl: Option<u64>, k: usize, v: u128) -> Option<u64> {
-        let one = 1u64 << self.f_in;
-        if self.tap_at(one, n, nl, k) < v {
-            return None;
-        }
-        let (mut lo, mut hi) = (0u64, one);
-        while lo < hi {
-            let mid = lo + (hi - lo) / 2;
-            if self.tap_at(mid, n, nl, k) >= v {
-                hi = mid;
-            } else {
-                lo = mid + 1;
-            }
-        }
-        Some(lo)
+/// The smallest x whose stage-`k` output is at least `v` (the stages up to `sq4` are
+/// non-decreasing in x; `sub` and `mul` are non-increasing, handled by the caller).
+fn bisect_x(p: &Pipeline, n: u32, nl: Option<u64>, k: usize, v: u128) -> Option<u64> {
+    let one = 1u64 << p.f_in;
+    if tap_at(p, one, n, nl, k) < v {
+        return None;
     }
+    let (mut lo, mut hi) = (0u64, one);
+    while lo < hi {
+        let mid = lo + (hi - lo) / 2;
+        if tap_at(p, mid, n, nl, k) >= v {
+            hi = mid;
+        } else {
+            lo = mid + 1;
+        }
+    }
+    Some(lo)
+}
 
-    /// The hard cases of this pipeline (deduplicated, in a fixed order).
-    ///
-    /// ```
-    /// use glint::datapath::{Config, HardClass, Pipeline};
-    /// let p = Pipeline::new(&Config::preset("q12").unwrap()).unwrap();
-    /// let h = p.hard_cases();
-    /// assert!(h.iter().any(|c| c.x == 4096 && c.n == 1024));
-    /// // every n has its two clamp-edge codes
-    /// assert_eq!(h.iter().filter(|c| c.class == HardClass::ClampEdge).count(), 2 * 1009);
-    /// ```
-    pub fn hard_cases(&self) -> Vec<HardCase> {
-        let one = 1u64 << self.f_in;
-        let nl_one = self.nl.as_ref().map(|s| 1u64 << s.input_frac);
-        let mut out = Vec::new();
-        let mut push = |x: u64, n: u32, nl: Option<u64>, class| {
-            out.push(HardCase {
-                x,
-                n: n as u16,
-                nl,
-                class,
-            })
-        };
-        // Corners.
-        let nls: Vec<Option<u64>> = match nl_one {
-            None => vec![None],
-            Some(o) => vec![Some(0), Some(1), Some(o - 1), Some(o)],
-        };
-        for n in [16, 17, 1023, 1024] {
-            for x in [0, 1, one - 1, one] {
-                for &nl in &nls {
-                    push(x, n, nl, HardClass::Corner);
-                }
+/// See [`Pipeline::hard_cases`].
+pub(super) fn hard_cases(p: &Pipeline) -> Vec<HardCase> {
+    let one = 1u64 << p.f_in;
+    let nl_one = p.nl.as_ref().map(|s| 1u64 << s.input_frac);
+    let mut out = Vec::new();
+    let mut push = |x: u64, n: u32, nl: Option<u64>, class| {
+        out.push(HardCase {
+            x,
+            n: n as u16,
+            nl,
+            class,
+        })
+    };
+    // Corners.
+    let nls: Vec<Option<u64>> = match nl_one {
+        None => vec![None],
+        Some(o) => vec![Some(0), Some(1), Some(o - 1), Some(o)],
+    };
+    for n in [16, 17, 1023, 1024] {
+        for x in [0, 1, one - 1, one] {
+            for &nl in &nls {
+                push(x, n, nl, HardClass::Corner);
             }
         }
-        // Clamp edge: the largest d (smallest x) that is still lit, and the next code.
-        let clamp_k = 2;
-        for n in N_MIN..=N_MAX {
-            if let Some(x) = self.bisect_x(n, nl_one, clamp_k, 1) {
-                push(x, n, nl_one, HardClass::ClampEdge);
-                if x > 0 {
-                    push(x - 1, n, nl_one, HardClass::ClampEdge);
-                }
+    }
+    // Clamp edge: the largest d (smallest x) that is still lit, and the next code.
+    let clamp_k = 2;
+    for n in N_MIN..=N_MAX {
+        if let Some(x) = bisect_x(p, n, nl_one, clamp_k, 1) {
+            push(x, n, nl_one, HardClass::ClampEdge);
+            if x > 0 {
+                push(x - 1, n, nl_one, HardClass::ClampEdge);
             }
         }
-        // Ties, stage by stage.
-        let stages = self.stages();
-        for n in TIE_NS {
-            // mul: p = n·d, d = 1 − x is chosen directly.
-            for d in tie_operands(n as u128, self.mul.s, one as u128, 3) {
-                push(one - d as u64, n, nl_one, HardClass::Tie(StageKind::Mul));
-            }
-            for (k, st) in stages.iter().enumerate() {
-                let (kind, targets): (StageKind, Vec<(u128, Option<u64>)>) = match st.kind {
-                    StageKind::Sq1 | StageKind::Sq2 | StageKind::Sq3 | StageKind::Sq4 => {
-                        let r = self.sq[k - 3];
-                        let limit = 1u128 << stages[k - 1].format.frac;
-                        let t = square_tie_operands(r.s, limit, TIE_TRIES);
-                        (st.kind, t.into_iter().map(|v| (v, nl_one)).collect())
-                    }
-                    StageKind::Nl => {
-                        // lobe · nl: choose nl for the lobe of a few lit inputs.
-                        let s = self.nl.unwrap();
-                        let mut v = vec![];
-                        for x in [one, one - 1, one - (one >> 6)] {
-                            let lobe = self.eval(x, n, nl_one).unwrap().lobe;
-                            for nl in tie_operands(lobe, s.rq.s, 1u128 << s.input_frac, 1) {
-                                v.push((x as u128, Some(nl as u64)));
-                            }
+    }
+    // Ties, stage by stage.
+    let stages = p.stages();
+    for n in TIE_NS {
+        // mul: p = n·d, d = 1 − x is chosen directly.
+        for d in tie_operands(n as u128, p.mul.s, one as u128, 3) {
+            push(one - d as u64, n, nl_one, HardClass::Tie(StageKind::Mul));
+        }
+        for (k, st) in stages.iter().enumerate() {
+            let (kind, targets): (StageKind, Vec<(u128, Option<u64>)>) = match st.kind {
+                StageKind::Sq1 | StageKind::Sq2 | StageKind::Sq3 | StageKind::Sq4 => {
+                    let r = p.sq[k - 3];
+                    let limit = 1u128 << stages[k - 1].format.frac;
+                    let t = square_tie_operands(r.s, limit, TIE_TRIES);
+                    (st.kind, t.into_iter().map(|v| (v, nl_one)).collect())
+                }
+                StageKind::Nl => {
+                    // lobe · nl: choose nl for the lobe of a few lit inputs.
+                    let s = p.nl.unwrap();
+                    let mut v = vec![];
+                    for x in [one, one - 1, one - (one >> 6)] {
+                        let lobe = p.eval(x, n, nl_one).unwrap().lobe;
+                        for nl in tie_operands(lobe, s.rq.s, 1u128 << s.input_frac, 1) {
+                            v.push((x as u128, Some(nl as u64)));
                         }
-                        (st.kind, v)
                     }
-                    StageKind::Coef => {
-                        let c = self.coef.as_ref().unwrap();
-                        let limit = 1u128 << stages[k - 1].format.frac;
-                        let t = tie_operands(c.coef.raw(n), c.rq.s, limit, TIE_TRIES);
-                        (st.kind, t.into_iter().map(|v| (v, nl_one)).collect())
-                    }
-                    _ => continue,
-                };
-                let mut hits = 0;
-                for (v, nl) in targets {
-                    if hits == TIE_HITS {
-                        break;
-                    }
-                    if kind == StageKind::Nl {
-                        push(v as u64, n, nl, HardClass::Tie(kind));
+                    (st.kind, v)
+                }
+                StageKind::Coef => {
+                    let c = p.coef.as_ref().unwrap();
+                    let limit = 1u128 << stages[k - 1].format.frac;
+                    let t = tie_operands(c.coef.raw(n), c.rq.s, limit, TIE_TRIES);
+                    (st.kind, t.into_iter().map(|v| (v, nl_one)).collect())
+                }
+                _ => continue,
+            };
+            let mut hits = 0;
+            for (v, nl) in targets {
+                if hits == TIE_HITS {
+                    break;
+                }
+                if kind == StageKind::Nl {
+                    push(v as u64, n, nl, HardClass::Tie(kind));
+                    hits += 1;
+                } else if let Some(x) = bisect_x(p, n, nl, k - 1, v) {
+                    // the smallest x reaching v; it is a tie only if v is hit exactly
+                    if tap_at(p, x, n, nl, k - 1) == v {
+                        push(x, n, nl, HardClass::Tie(kind));
                         hits += 1;
-                    } else if let Some(x) = self.bisect_x(n, nl, k - 1, v) {
-                        // the smallest x reaching v; it is a tie only if v is hit exactly
-                        if self.tap_at(x, n, nl, k - 1) == v {
-                            push(x, n, nl, HardClass::Tie(kind));
-                            hits += 1;
-                        }
                     }
                 }
             }
         }
-        let mut seen = std::collections::HashSet::new();
-        out.retain(|c| seen.insert(*c));
-        out
     }
+    let mut seen = std::collections::HashSet::new();
+    out.retain(|c| seen.insert(*c));
+    out
 }

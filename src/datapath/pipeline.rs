@@ -3,7 +3,8 @@
 
 use super::coef::{self, Coefficient, N_MAX, N_MIN};
 use super::config::Config;
-use super::stage;
+use super::hard::{self, HardCase};
+use super::{bound, energy, stage};
 use crate::error::{Error, Result};
 use crate::format::{Format, Overflow, Round};
 use serde::Serialize;
@@ -218,8 +219,38 @@ pub struct Pipeline {
 impl Pipeline {
     /// Build a pipeline. Fails with a one-line error naming the field if the config cannot
     /// be built (e.g. a coefficient that does not fit its format).
+    ///
+    /// The lobe chain (every stage before the coefficient multiply) is built first, on its
+    /// own: the `safe` coefficient is derived from its outputs, and the coefficient stage
+    /// completes the pipeline.
     pub fn new(config: &Config) -> Result<Pipeline> {
         let cfg = config.normalized();
+        let chain = Pipeline::lobe_chain(&cfg);
+        let coef = match cfg.coef_mul {
+            None => None,
+            Some(cm) => {
+                let coef = coef::build(&chain, &cfg)?;
+                let pre_frac = chain.out_format().frac;
+                Some(CoefStage {
+                    pre_frac,
+                    out: Format::unsigned(cm.int, cm.frac),
+                    round: cm.round,
+                    overflow: cm.overflow,
+                    rq: Requant::new(pre_frac + coef.format.frac, cm.frac, cm.round),
+                    coef,
+                })
+            }
+        };
+        Ok(Pipeline {
+            config: cfg,
+            coef,
+            ..chain
+        })
+    }
+
+    /// The lobe chain of a normalized config: `sub` … `sq4` and the N·L multiply, without
+    /// the coefficient multiply (the pipeline of the same config without `coef_mul`).
+    fn lobe_chain(cfg: &Config) -> Pipeline {
         let f_in = cfg.input.frac;
         let f_mul = cfg.mul.frac;
         let mul = Requant::new(f_in + 4, f_mul, cfg.mul.round);
@@ -235,32 +266,18 @@ impl Pipeline {
             round: s.round,
             rq: Requant::new(prev + s.input_frac, s.frac, s.round),
         });
-        if let Some(s) = &nl {
-            prev = s.frac;
-        }
-        let coef = match cfg.coef_mul {
-            None => None,
-            Some(cm) => {
-                let coef = coef::build(&cfg)?;
-                Some(CoefStage {
-                    pre_frac: prev,
-                    out: Format::unsigned(cm.int, cm.frac),
-                    round: cm.round,
-                    overflow: cm.overflow,
-                    rq: Requant::new(prev + coef.format.frac, cm.frac, cm.round),
-                    coef,
-                })
-            }
-        };
-        Ok(Pipeline {
-            config: cfg,
+        Pipeline {
+            config: Config {
+                coef_mul: None,
+                ..cfg.clone()
+            },
             f_in,
             mul,
             f_mul,
             sq,
             nl,
-            coef,
-        })
+            coef: None,
+        }
     }
 
     /// The normalized config this pipeline was built from.
@@ -444,5 +461,59 @@ impl Pipeline {
             tap(StageKind::Coef, s, c.out);
         }
         (lobe, s)
+    }
+
+    /// The first input code whose lobe is not 0 (the lobe is non-decreasing in x because
+    /// every stage rounds monotonically, so every code below it has lobe 0 and output 0).
+    pub fn first_lit(&self, n: u32) -> u64 {
+        energy::first_lit(self, n)
+    }
+
+    /// The energy sums at exponent `n` over the input grid, N·L = 1.0: `(Σ h_k·w_k·out_k,
+    /// Σ_{lit} h_k·w_k)` with `h_k` the half-cells of code k (1 at x = 0 and x = 1, else 2),
+    /// `w_k` the raw [`energy_weight`](super::energy_weight) and `out_k` the raw output.
+    /// Only the lit codes (from [`Pipeline::first_lit`]) are evaluated.
+    pub fn energy_sums(&self, n: u32) -> (u128, u128) {
+        energy::energy_sums(self, n)
+    }
+
+    /// The hemispherical reflectance at n of the bit-accurate output over the input grid
+    /// (N·L = 1.0): `2π · Σ h_k/2 · 2^−F_in · w_k · out_k` (see [`Pipeline::energy_sums`]).
+    ///
+    /// ```
+    /// use glint::datapath::{Config, Pipeline};
+    /// let p = Pipeline::new(&Config::preset("q16").unwrap()).unwrap();
+    /// let r = p.albedo(100);
+    /// assert!(r > 0.95 && r < 1.1, "{r}");
+    /// ```
+    pub fn albedo(&self, n: u32) -> f64 {
+        energy::albedo_of_sum(self, self.energy_sums(n).0)
+    }
+
+    /// The analytic bound of the lobe's error (derivation in `bound.rs`):
+    /// `|lobe − cs_16(x_q, n)| ≤ bound` for every input.
+    ///
+    /// ```
+    /// use glint::datapath::{Config, Pipeline};
+    /// let p = Pipeline::new(&Config::preset("q16").unwrap()).unwrap();
+    /// // trunc everywhere: 16 + 8 + 4 + 2 + 1 LSBs of 2^-16
+    /// assert_eq!(p.lobe_error_bound(), 31.0 / 65536.0);
+    /// ```
+    pub fn lobe_error_bound(&self) -> f64 {
+        bound::lobe_error_bound(self)
+    }
+
+    /// The hard cases of this pipeline (deduplicated, in a fixed order; see `hard.rs`).
+    ///
+    /// ```
+    /// use glint::datapath::{Config, HardClass, Pipeline};
+    /// let p = Pipeline::new(&Config::preset("q12").unwrap()).unwrap();
+    /// let h = p.hard_cases();
+    /// assert!(h.iter().any(|c| c.x == 4096 && c.n == 1024));
+    /// // every n has its two clamp-edge codes
+    /// assert_eq!(h.iter().filter(|c| c.class == HardClass::ClampEdge).count(), 2 * 1009);
+    /// ```
+    pub fn hard_cases(&self) -> Vec<HardCase> {
+        hard::hard_cases(self)
     }
 }
