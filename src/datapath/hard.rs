@@ -143,22 +143,37 @@ pub fn square_tie_operands(s: u32, limit: u128, count: usize) -> Vec<u128> {
         .collect()
 }
 
-/// The value stage `k` (index into [`Pipeline::stages`]) outputs for input x.
-fn tap_at(p: &Pipeline, x: u64, n: u32, nl: Option<u64>, k: usize) -> u128 {
-    p.eval(x, n, nl).expect("valid inputs").taps[k].bits
+/// A hard case.
+fn case(x: u64, n: u32, nl: Option<u64>, class: HardClass) -> HardCase {
+    HardCase {
+        x,
+        n: n as u16,
+        nl,
+        class,
+    }
 }
 
-/// The smallest x whose stage-`k` output is at least `v` (the stages up to `sq4` are
-/// non-decreasing in x; `sub` and `mul` are non-increasing, handled by the caller).
-fn bisect_x(p: &Pipeline, n: u32, nl: Option<u64>, k: usize, v: u128) -> Option<u64> {
+/// The output of stage `kind` (which the pipeline has) for one input.
+fn tap(p: &Pipeline, x: u64, n: u32, nl: Option<u64>, kind: StageKind) -> u128 {
+    let t = p.eval(x, n, nl).expect("valid inputs");
+    t.taps
+        .iter()
+        .find(|t| t.kind == kind)
+        .expect("the pipeline has the stage")
+        .bits
+}
+
+/// The smallest x whose stage-`kind` output is at least `v` (the stages from `clamp` on are
+/// non-decreasing in x; `sub` and `mul` are non-increasing and not bisected).
+fn bisect_x(p: &Pipeline, n: u32, nl: Option<u64>, kind: StageKind, v: u128) -> Option<u64> {
     let one = 1u64 << p.f_in;
-    if tap_at(p, one, n, nl, k) < v {
+    if tap(p, one, n, nl, kind) < v {
         return None;
     }
     let (mut lo, mut hi) = (0u64, one);
     while lo < hi {
         let mid = lo + (hi - lo) / 2;
-        if tap_at(p, mid, n, nl, k) >= v {
+        if tap(p, mid, n, nl, kind) >= v {
             hi = mid;
         } else {
             lo = mid + 1;
@@ -167,95 +182,113 @@ fn bisect_x(p: &Pipeline, n: u32, nl: Option<u64>, k: usize, v: u128) -> Option<
     Some(lo)
 }
 
-/// See [`Pipeline::hard_cases`].
+/// See [`Pipeline::hard_cases`]: the corners, the clamp edges, then for every exponent of
+/// [`TIE_NS`] the ties of each rounding stage in pipeline order; duplicates are dropped
+/// (the first occurrence is kept).
 pub(super) fn hard_cases(p: &Pipeline) -> Vec<HardCase> {
-    let one = 1u64 << p.f_in;
     let nl_one = p.nl.as_ref().map(|s| 1u64 << s.input_frac);
-    let mut out = Vec::new();
-    let mut push = |x: u64, n: u32, nl: Option<u64>, class| {
-        out.push(HardCase {
-            x,
-            n: n as u16,
-            nl,
-            class,
-        })
-    };
-    // Corners.
-    let nls: Vec<Option<u64>> = match nl_one {
-        None => vec![None],
-        Some(o) => vec![Some(0), Some(1), Some(o - 1), Some(o)],
-    };
-    for n in [16, 17, 1023, 1024] {
-        for x in [0, 1, one - 1, one] {
-            for &nl in &nls {
-                push(x, n, nl, HardClass::Corner);
-            }
-        }
-    }
-    // Clamp edge: the largest d (smallest x) that is still lit, and the next code.
-    let clamp_k = 2;
-    for n in N_MIN..=N_MAX {
-        if let Some(x) = bisect_x(p, n, nl_one, clamp_k, 1) {
-            push(x, n, nl_one, HardClass::ClampEdge);
-            if x > 0 {
-                push(x - 1, n, nl_one, HardClass::ClampEdge);
-            }
-        }
-    }
-    // Ties, stage by stage.
+    let mut out = corners(p, nl_one);
+    out.extend(clamp_edges(p, nl_one));
     let stages = p.stages();
     for n in TIE_NS {
-        // mul: p = n·d, d = 1 − x is chosen directly.
-        for d in tie_operands(n as u128, p.mul.s, one as u128, 3) {
-            push(one - d as u64, n, nl_one, HardClass::Tie(StageKind::Mul));
-        }
-        for (k, st) in stages.iter().enumerate() {
-            let (kind, targets): (StageKind, Vec<(u128, Option<u64>)>) = match st.kind {
-                StageKind::Sq1 | StageKind::Sq2 | StageKind::Sq3 | StageKind::Sq4 => {
-                    let r = p.sq[k - 3];
-                    let limit = 1u128 << stages[k - 1].format.frac;
-                    let t = square_tie_operands(r.s, limit, TIE_TRIES);
-                    (st.kind, t.into_iter().map(|v| (v, nl_one)).collect())
-                }
-                StageKind::Nl => {
-                    // lobe · nl: choose nl for the lobe of a few lit inputs.
-                    let s = p.nl.unwrap();
-                    let mut v = vec![];
-                    for x in [one, one - 1, one - (one >> 6)] {
-                        let lobe = p.eval(x, n, nl_one).unwrap().lobe;
-                        for nl in tie_operands(lobe, s.rq.s, 1u128 << s.input_frac, 1) {
-                            v.push((x as u128, Some(nl as u64)));
-                        }
-                    }
-                    (st.kind, v)
-                }
-                StageKind::Coef => {
-                    let c = p.coef.as_ref().unwrap();
-                    let limit = 1u128 << stages[k - 1].format.frac;
-                    let t = tie_operands(c.coef.raw(n), c.rq.s, limit, TIE_TRIES);
-                    (st.kind, t.into_iter().map(|v| (v, nl_one)).collect())
-                }
-                _ => continue,
-            };
-            let mut hits = 0;
-            for (v, nl) in targets {
-                if hits == TIE_HITS {
-                    break;
-                }
-                if kind == StageKind::Nl {
-                    push(v as u64, n, nl, HardClass::Tie(kind));
-                    hits += 1;
-                } else if let Some(x) = bisect_x(p, n, nl, k - 1, v) {
-                    // the smallest x reaching v; it is a tie only if v is hit exactly
-                    if tap_at(p, x, n, nl, k - 1) == v {
-                        push(x, n, nl, HardClass::Tie(kind));
-                        hits += 1;
-                    }
-                }
-            }
+        for st in &stages {
+            out.extend(ties(p, n, nl_one, st.kind));
         }
     }
     let mut seen = std::collections::HashSet::new();
     out.retain(|c| seen.insert(*c));
     out
+}
+
+/// x ∈ {0, 1 LSB, 1 − 1 LSB, 1} × n ∈ {16, 17, 1023, 1024} (× the N·L corners).
+fn corners(p: &Pipeline, nl_one: Option<u64>) -> Vec<HardCase> {
+    let one = 1u64 << p.f_in;
+    let nls: Vec<Option<u64>> = match nl_one {
+        None => vec![None],
+        Some(o) => vec![Some(0), Some(1), Some(o - 1), Some(o)],
+    };
+    let mut v = Vec::new();
+    for n in [16, 17, 1023, 1024] {
+        for x in [0, 1, one - 1, one] {
+            v.extend(nls.iter().map(|&nl| case(x, n, nl, HardClass::Corner)));
+        }
+    }
+    v
+}
+
+/// For every n: the largest d (smallest x) whose clamp output is still not 0, and the next
+/// code down.
+fn clamp_edges(p: &Pipeline, nl_one: Option<u64>) -> Vec<HardCase> {
+    let mut v = Vec::new();
+    for n in N_MIN..=N_MAX {
+        let Some(x) = bisect_x(p, n, nl_one, StageKind::Clamp, 1) else {
+            continue;
+        };
+        v.push(case(x, n, nl_one, HardClass::ClampEdge));
+        if x > 0 {
+            v.push(case(x - 1, n, nl_one, HardClass::ClampEdge));
+        }
+    }
+    v
+}
+
+/// The ties of stage `kind` at exponent `n` (none for the exact stages `sub` and `clamp`).
+fn ties(p: &Pipeline, n: u32, nl_one: Option<u64>, kind: StageKind) -> Vec<HardCase> {
+    let one = 1u64 << p.f_in;
+    let tie = HardClass::Tie(kind);
+    match kind {
+        StageKind::Sub | StageKind::Clamp => vec![],
+        // p = n·d with d = 1 − x chosen directly
+        StageKind::Mul => tie_operands(n as u128, p.mul.s, one as u128, 3)
+            .into_iter()
+            .map(|d| case(one - d as u64, n, nl_one, tie))
+            .collect(),
+        StageKind::Sq1 | StageKind::Sq2 | StageKind::Sq3 | StageKind::Sq4 => {
+            let input = p.stage_before(kind).expect("a squaring has an input stage");
+            let s = p.requant(kind).expect("a squaring rounds").s;
+            let targets = square_tie_operands(s, 1u128 << input.format.frac, TIE_TRIES);
+            reaching(p, n, nl_one, input.kind, targets, tie)
+        }
+        StageKind::Nl => nl_ties(p, n, nl_one),
+        StageKind::Coef => {
+            let input = p.stage_before(kind).expect("coef has an input stage");
+            let c = p.coef.as_ref().expect("the pipeline has coef");
+            let limit = 1u128 << input.format.frac;
+            let targets = tie_operands(c.coef.raw(n), c.rq.s, limit, TIE_TRIES);
+            reaching(p, n, nl_one, input.kind, targets, tie)
+        }
+    }
+}
+
+/// Up to [`TIE_HITS`] inputs whose stage-`input` output is exactly one of `targets` (the
+/// smallest x reaching a target; it is a tie only if the target is hit exactly).
+fn reaching(
+    p: &Pipeline,
+    n: u32,
+    nl: Option<u64>,
+    input: StageKind,
+    targets: Vec<u128>,
+    class: HardClass,
+) -> Vec<HardCase> {
+    targets
+        .into_iter()
+        .filter_map(|v| bisect_x(p, n, nl, input, v).filter(|&x| tap(p, x, n, nl, input) == v))
+        .take(TIE_HITS)
+        .map(|x| case(x, n, nl, class))
+        .collect()
+}
+
+/// lobe · nl: N·L chosen for the lobe of a few lit inputs.
+fn nl_ties(p: &Pipeline, n: u32, nl_one: Option<u64>) -> Vec<HardCase> {
+    let s = p.nl.expect("the pipeline has nl");
+    let one = 1u64 << p.f_in;
+    let mut v = Vec::new();
+    for x in [one, one - 1, one - (one >> 6)] {
+        let lobe = p.eval(x, n, nl_one).expect("valid inputs").lobe;
+        for nl in tie_operands(lobe, s.rq.s, 1u128 << s.input_frac, 1) {
+            v.push(case(x, n, Some(nl as u64), HardClass::Tie(StageKind::Nl)));
+        }
+    }
+    v.truncate(TIE_HITS);
+    v
 }

@@ -103,6 +103,14 @@ pub enum StageKind {
 }
 
 impl StageKind {
+    /// The four squarings, in order (one per entry of [`Pipeline::sq`]).
+    pub const SQUARES: [StageKind; 4] = [
+        StageKind::Sq1,
+        StageKind::Sq2,
+        StageKind::Sq3,
+        StageKind::Sq4,
+    ];
+
     /// The tap name.
     ///
     /// ```
@@ -328,7 +336,7 @@ impl Pipeline {
                 round: None,
             },
         ];
-        for (k, r) in [Sq1, Sq2, Sq3, Sq4].into_iter().zip(self.sq) {
+        for (k, r) in StageKind::SQUARES.into_iter().zip(self.sq) {
             v.push(StageInfo {
                 kind: k,
                 format: Format::unsigned(1, r.to),
@@ -350,6 +358,37 @@ impl Pipeline {
             });
         }
         v
+    }
+
+    /// The stage before `kind` in this pipeline (the input of `kind`), or `None` for `sub`
+    /// and for a stage the pipeline does not have.
+    pub(crate) fn stage_before(&self, kind: StageKind) -> Option<StageInfo> {
+        let stages = self.stages();
+        let k = stages.iter().position(|s| s.kind == kind)?;
+        k.checked_sub(1).map(|i| stages[i])
+    }
+
+    /// The resolved rounding of stage `kind`: `None` for the exact stages `sub` and `clamp`
+    /// and for a stage the pipeline does not have.
+    ///
+    /// ```
+    /// use glint::datapath::{Config, Pipeline, StageKind};
+    /// let p = Pipeline::new(&Config::preset("q16").unwrap()).unwrap();
+    /// // sq2 squares a UQ1.16 value (32 fraction bits) back to 16: it drops 16 bits
+    /// assert_eq!(p.requant(StageKind::Sq2).unwrap().s, 16);
+    /// assert!(p.requant(StageKind::Clamp).is_none() && p.requant(StageKind::Nl).is_none());
+    /// ```
+    pub fn requant(&self, kind: StageKind) -> Option<Requant> {
+        match kind {
+            StageKind::Sub | StageKind::Clamp => None,
+            StageKind::Mul => Some(self.mul),
+            StageKind::Sq1 => Some(self.sq[0]),
+            StageKind::Sq2 => Some(self.sq[1]),
+            StageKind::Sq3 => Some(self.sq[2]),
+            StageKind::Sq4 => Some(self.sq[3]),
+            StageKind::Nl => self.nl.map(|s| s.rq),
+            StageKind::Coef => self.coef.as_ref().map(|c| c.rq),
+        }
     }
 
     /// Check one sample's inputs: x ≤ 1.0, n in 16..=1024, N·L given (≤ 1.0) exactly when the
@@ -431,13 +470,7 @@ impl Pipeline {
         let mut s = stage::clamp(m, self.f_mul);
         tap(StageKind::Clamp, s, Format::unsigned(1, self.f_mul));
         let mut f = self.f_mul;
-        let kinds = [
-            StageKind::Sq1,
-            StageKind::Sq2,
-            StageKind::Sq3,
-            StageKind::Sq4,
-        ];
-        for (k, r) in kinds.into_iter().zip(self.sq) {
+        for (k, r) in StageKind::SQUARES.into_iter().zip(self.sq) {
             s = stage::square(s, f, r.to, r.round);
             f = r.to;
             tap(k, s, Format::unsigned(1, f));
