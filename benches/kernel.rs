@@ -6,9 +6,9 @@
 use criterion::{black_box, criterion_group, criterion_main, Criterion, Throughput};
 use glint::datapath::{Config, Pipeline};
 use glint::format::Round;
-use glint::kernel::hex::{write_hex_lines, Field};
 use glint::kernel::Kernel;
 use glint::reference::{cs16, Model};
+use glint::vectors::hex::{write_hex_lines, Column};
 use std::time::Duration;
 
 const LEN: usize = 1 << 16;
@@ -108,7 +108,11 @@ fn hex(c: &mut Criterion) {
         b.iter(|| {
             buf.clear();
             write_hex_lines(
-                &[Field::new(&x, 17), Field::new(&n64, 11), Field::new(&l, 17)],
+                &[
+                    Column::new(&x, 17),
+                    Column::new(&n64, 11),
+                    Column::new(&l, 17),
+                ],
                 &mut buf,
             );
             black_box(buf.len())

@@ -17,13 +17,18 @@
 //!   of [`crate::datapath::Requant`]; which stages exist (N·L, coefficient, its form) is a
 //!   const generic, fixed per call.
 //!
-//! [`hex`] formats vectors as hex lines fast; [`stats`] reduces a sweep row (errors against
-//! the f64 references, monotonicity, energy) with the same per-ISA compilation.
+//! [`stats`] reduces a sweep row (errors against the f64 references, monotonicity, energy)
+//! with the same per-ISA compilation.
 
-pub mod hex;
 mod narrow;
 pub mod stats;
 mod wide;
+
+/// The former path of [`crate::vectors::hex`] (hex lines are text formatting, not ISA code).
+#[doc(hidden)]
+pub mod hex {
+    pub use crate::vectors::hex::{hex_word, line_digits, write_hex_lines, Column as Field};
+}
 
 use crate::datapath::Pipeline;
 use narrow::{

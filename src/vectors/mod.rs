@@ -13,18 +13,20 @@
 
 mod check;
 mod gen;
+pub mod hex;
 mod layout;
 mod verify;
 
 pub use check::{check_dir, check_set, CheckReport};
 pub use gen::{SplitMix64, MAX_EXHAUSTIVE};
-pub use layout::{hex_field, push_hex_line, Field, Layout, VecFormat};
+pub use layout::{Field, Layout, VecFormat};
 pub use verify::{verify, DutFields, VerifyReport};
 
 use crate::datapath::{CoefForm, Config, Pipeline};
 use crate::error::{Error, Result};
-use crate::kernel::{hex, Kernel};
+use crate::kernel::Kernel;
 use gen::{class_names, exhaustive_count, Plan, CHUNK};
+use hex::{write_hex_lines, Column};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use sha2::{Digest, Sha256};
@@ -233,11 +235,9 @@ pub fn coef_rom(p: &Pipeline) -> Option<Vec<u8>> {
     if c.coef.form != CoefForm::Table {
         return None;
     }
-    let w = c.coef.format.width();
+    let table: Vec<u64> = c.coef.table.iter().map(|&v| v as u64).collect();
     let mut buf = Vec::new();
-    for v in &c.coef.table {
-        push_hex_line(&mut buf, &[(*v as u64, w)]);
-    }
+    write_hex_lines(&[Column::new(&table, c.coef.format.width())], &mut buf);
     Some(buf)
 }
 
@@ -419,47 +419,45 @@ fn format_chunk(k: &Kernel, layout: &Layout, spec: &Spec, inp: &gen::Inputs) -> 
     }
     cols.push(lobe);
     cols.push(out);
-    let widths: Vec<u32> = layout.fields.iter().map(|f| f.width).collect();
     let mut buf = Vec::with_capacity(len * (layout.hex_digits() as usize + 1));
-    if spec.format == VecFormat::Readmemh && layout.width <= 128 {
-        // the kernel's packed-word formatter (lines up to 128 bits: every set without taps)
-        let f: Vec<hex::Field> = cols
-            .iter()
-            .zip(&widths)
-            .map(|(c, &w)| hex::Field::new(c, w))
-            .collect();
-        hex::write_hex_lines(&f, &mut buf);
-        return buf;
-    }
-    let mut vals: Vec<(u64, u32)> = vec![(0, 0); cols.len()];
-    for i in 0..len {
-        for ((v, col), &w) in vals.iter_mut().zip(&cols).zip(&widths) {
-            *v = (col[i], w);
+    match spec.format {
+        VecFormat::Readmemh => {
+            let c: Vec<Column> = cols
+                .iter()
+                .zip(&layout.fields)
+                .map(|(c, f)| Column::new(c, f.width))
+                .collect();
+            write_hex_lines(&c, &mut buf);
         }
-        match spec.format {
-            VecFormat::Readmemh => push_hex_line(&mut buf, &vals),
-            VecFormat::Csv => {
-                for (j, (v, _)) in vals.iter().enumerate() {
-                    if j > 0 {
-                        buf.push(b',');
-                    }
-                    let _ = write!(buf, "{v}");
-                }
-                buf.push(b'\n');
-            }
-            VecFormat::Jsonl => {
-                buf.push(b'{');
-                for (j, (v, _)) in vals.iter().enumerate() {
-                    if j > 0 {
-                        buf.push(b',');
-                    }
-                    let _ = write!(buf, "\"{}\":{v}", layout.fields[j].name);
-                }
-                buf.extend_from_slice(b"}\n");
-            }
+        VecFormat::Csv => decimal_lines(&cols, |_| String::new(), ("", "\n"), &mut buf),
+        VecFormat::Jsonl => {
+            let key = |j: usize| format!("\"{}\":", layout.fields[j].name);
+            decimal_lines(&cols, key, ("{", "}\n"), &mut buf)
         }
     }
     buf
+}
+
+/// One line per row of decimal values separated by `,`, each after its `key`, the line
+/// between `open` and `close` (csv and jsonl).
+fn decimal_lines(
+    cols: &[Vec<u64>],
+    key: impl Fn(usize) -> String,
+    (open, close): (&str, &str),
+    buf: &mut Vec<u8>,
+) {
+    let keys: Vec<String> = (0..cols.len()).map(key).collect();
+    let rows = cols.first().map_or(0, |c| c.len());
+    for i in 0..rows {
+        buf.extend_from_slice(open.as_bytes());
+        for (j, (col, k)) in cols.iter().zip(&keys).enumerate() {
+            if j > 0 {
+                buf.push(b',');
+            }
+            let _ = write!(buf, "{k}{}", col[i]);
+        }
+        buf.extend_from_slice(close.as_bytes());
+    }
 }
 
 /// Files written atomically: each goes to a temporary file in the same directory and is

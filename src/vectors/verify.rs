@@ -1,6 +1,7 @@
 //! `glint verify`: compare a testbench's results file with a golden set.
 
-use super::layout::{hex_field, Field, VecFormat};
+use super::hex::hex_field;
+use super::layout::{Field, VecFormat};
 use super::{sha256_hex, Manifest};
 use crate::error::{Error, Result};
 use std::path::Path;
