@@ -103,6 +103,19 @@ pub enum StageKind {
 }
 
 impl StageKind {
+    /// Every stage, in pipeline order.
+    pub const ALL: [StageKind; 9] = [
+        StageKind::Sub,
+        StageKind::Mul,
+        StageKind::Clamp,
+        StageKind::Sq1,
+        StageKind::Sq2,
+        StageKind::Sq3,
+        StageKind::Sq4,
+        StageKind::Nl,
+        StageKind::Coef,
+    ];
+
     /// The four squarings, in order (one per entry of [`Pipeline::sq`]).
     pub const SQUARES: [StageKind; 4] = [
         StageKind::Sq1,

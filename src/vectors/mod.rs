@@ -15,22 +15,23 @@ mod check;
 mod gen;
 pub mod hex;
 mod layout;
+mod manifest;
 mod verify;
 
 pub use check::{check_dir, check_set, CheckReport};
 pub use gen::{SplitMix64, MAX_EXHAUSTIVE};
-pub use layout::{Field, Layout, VecFormat};
+pub use layout::{Field, FieldKind, Layout, VecFormat};
+pub use manifest::{rtl_params, sha256_hex, Coverage, CoverageClass, FileRef, Manifest, Rtl};
 pub use verify::{verify, DutFields, VerifyReport};
 
-use crate::datapath::{CoefForm, Config, Pipeline};
+use crate::datapath::{CoefForm, Config, Pipeline, StageKind};
 use crate::error::{Error, Result};
 use crate::kernel::Kernel;
-use gen::{class_names, exhaustive_count, Plan, CHUNK};
+use gen::{exhaustive_count, Plan, CHUNK};
 use hex::{write_hex_lines, Column};
+use manifest::sha_hex;
 use rayon::prelude::*;
-use serde::{Deserialize, Serialize};
 use sha2::{Digest, Sha256};
-use std::collections::BTreeMap;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
@@ -59,174 +60,6 @@ impl Default for Spec {
             format: VecFormat::Readmemh,
         }
     }
-}
-
-/// The number of vectors of one coverage class.
-#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
-pub struct Coverage {
-    /// The class name (`corner`, `clamp-edge`, `tie-<stage>`, `random-lit`, `random-uniform`, `exhaustive`).
-    pub class: String,
-    /// Vectors of the class.
-    pub count: u64,
-}
-
-/// A file of the set and its SHA-256 (lowercase hex).
-#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
-pub struct FileRef {
-    /// The file name, relative to the manifest's directory.
-    pub file: String,
-    /// Its SHA-256, lowercase hex.
-    pub sha256: String,
-}
-
-/// What the reference RTL needs to run the set: `tb_cs16` parameters (`NAME=VALUE` for
-/// `hdl_ref/run_*.sh`; `COEF_ROM` is relative to the manifest's directory) and the latency.
-#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
-pub struct Rtl {
-    /// Parameter name → value, ready for `NAME=VALUE`.
-    pub params: BTreeMap<String, String>,
-    /// Cycles from an accepted input to its output (6 + has nl + has coef).
-    pub latency: u32,
-}
-
-/// The manifest `NAME.json` of a vector set.
-#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
-pub struct Manifest {
-    /// The glint version that wrote the set.
-    pub glint_version: String,
-    /// The full normalized datapath config.
-    pub config: Config,
-    /// The text format of the data file.
-    pub format: VecFormat,
-    /// The data file (in the manifest's directory) and its SHA-256.
-    pub data: FileRef,
-    /// Number of vectors (lines; the csv header is not counted).
-    pub count: u64,
-    /// Seed of the random part.
-    pub seed: u64,
-    /// Every input code instead of hard cases + random.
-    pub exhaustive: bool,
-    /// Every stage's output is a field.
-    pub taps: bool,
-    /// Packed width of a vector in bits, and hex digits per `readmemh` line.
-    pub width: u32,
-    /// ⌈width / 4⌉.
-    pub hex_digits: u32,
-    /// The fields, MSB first.
-    pub fields: Vec<Field>,
-    /// In the order the classes appear in the file (hard cases first).
-    pub coverage: Vec<Coverage>,
-    /// What `hdl_ref/tb_cs16.v` needs to run the set.
-    pub rtl: Rtl,
-    /// The coefficient ROM (1009 lines, line i = c(16 + i)) for a table coefficient.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub coef_rom: Option<FileRef>,
-}
-
-impl Manifest {
-    /// Read a manifest file (one-line error naming the file).
-    pub fn load(path: &Path) -> Result<Manifest> {
-        let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
-        serde_json::from_str(&text).map_err(|e| {
-            Error::Invalid(format!(
-                "{}: not a glint vector manifest: {e}",
-                path.display()
-            ))
-        })
-    }
-
-    /// The spec that regenerates this set.
-    pub fn spec(&self) -> Spec {
-        Spec {
-            count: self.count,
-            exhaustive: self.exhaustive,
-            seed: self.seed,
-            taps: self.taps,
-            format: self.format,
-        }
-    }
-
-    /// The layout of its vectors.
-    pub fn layout(&self) -> Layout {
-        let width = self.fields.iter().map(|f| f.width).sum();
-        Layout {
-            fields: self.fields.clone(),
-            width,
-        }
-    }
-}
-
-fn sha_hex(h: Sha256) -> String {
-    h.finalize().iter().map(|b| format!("{b:02x}")).collect()
-}
-
-/// SHA-256 of bytes, lowercase hex.
-///
-/// ```
-/// assert_eq!(glint::vectors::sha256_hex(b"abc"),
-///     "ba7816bf8f01cfea414140de5dae2223b00361a396177a9cb410ff61f20015ad");
-/// ```
-pub fn sha256_hex(bytes: &[u8]) -> String {
-    let mut h = Sha256::new();
-    h.update(bytes);
-    sha_hex(h)
-}
-
-/// The `tb_cs16` parameters of a pipeline and a layout (see `hdl_ref/README.md`).
-pub fn rtl_params(
-    p: &Pipeline,
-    layout: &Layout,
-    rom_file: Option<&str>,
-) -> BTreeMap<String, String> {
-    let mut m = BTreeMap::new();
-    let mut put = |k: &str, v: String| {
-        m.insert(k.to_string(), v);
-    };
-    put("F_IN", p.f_in.to_string());
-    put("F_MUL", p.f_mul.to_string());
-    put("RND_MUL", p.mul.round.rtl_code().to_string());
-    for (k, s) in p.sq.iter().enumerate() {
-        put(&format!("F_SQ{}", k + 1), s.to.to_string());
-        put(&format!("RND_SQ{}", k + 1), s.round.rtl_code().to_string());
-    }
-    put("HAS_NL", (p.nl.is_some() as u32).to_string());
-    if let Some(s) = &p.nl {
-        put("F_NLIN", s.input_frac.to_string());
-        put("F_NL", s.frac.to_string());
-        put("RND_NL", s.round.rtl_code().to_string());
-    }
-    put("HAS_COEF", (p.coef.is_some() as u32).to_string());
-    if let Some(c) = &p.coef {
-        put("C_FRAC", c.coef.format.frac.to_string());
-        put("C_INT", c.coef.format.int.to_string());
-        match &c.coef.form {
-            CoefForm::Linear { a, b } => {
-                put("COEF_KIND", "0".into());
-                put("COEF_A", a.to_string());
-                put("COEF_B", b.to_string());
-            }
-            CoefForm::Table => {
-                put("COEF_KIND", "1".into());
-                put("COEF_ROM", rom_file.unwrap_or("coef_rom.hex").to_string());
-            }
-        }
-        put("F_OUT", c.out.frac.to_string());
-        put("I_OUT", c.out.int.to_string());
-        put("RND_OUT", c.round.rtl_code().to_string());
-        put("OVF_OUT", c.overflow.rtl_code().to_string());
-    }
-    let lsb = |n: &str| layout.field(n).map(|f| f.lsb);
-    let lobe = layout.field("lobe").unwrap();
-    put("OUT_LSB", lsb("out").unwrap().to_string());
-    put("LOBE_LSB", lobe.lsb.to_string());
-    put(
-        "NL_LSB",
-        lsb("nl").unwrap_or(lobe.lsb + lobe.width).to_string(),
-    );
-    put("N_LSB", lsb("n").unwrap().to_string());
-    put("X_LSB", lsb("x").unwrap().to_string());
-    put("VEC_W", layout.width.to_string());
-    m
 }
 
 /// The coefficient ROM file of a table coefficient: 1009 lines, line i = c(16 + i) in hex.
@@ -278,54 +111,81 @@ pub fn generate(
     spec: &Spec,
     mut sink: impl FnMut(&[u8]) -> Result<()>,
 ) -> Result<Manifest> {
-    let cfg = p.config().clone();
-    let name = set_name(&cfg)?.to_string();
+    let name = set_name(p.config())?.to_string();
     let layout = Layout::new(p, spec.taps);
-    let (plan, count) = if spec.exhaustive {
+    let (plan, count) = plan(p, spec, &name)?;
+    let classes = plan.classes();
+    let mut hasher = Sha256::new();
+    let mut emit = |b: &[u8]| {
+        hasher.update(b);
+        sink(b)
+    };
+    if spec.format == VecFormat::Csv {
+        let header: Vec<String> = layout.fields().iter().map(|f| f.kind.to_string()).collect();
+        emit(format!("{}\n", header.join(",")).as_bytes())?;
+    }
+    let counts = write_chunks(p, &layout, spec, &plan, &classes, count, emit)?;
+    let coverage = classes
+        .into_iter()
+        .zip(counts)
+        .filter(|(_, c)| *c > 0)
+        .map(|(class, count)| Coverage { class, count })
+        .collect();
+    Ok(manifest(
+        p,
+        spec,
+        &name,
+        &layout,
+        count,
+        coverage,
+        sha_hex(hasher),
+    ))
+}
+
+/// The inputs of a set and how many vectors it has; refuses sets that are too large, and a
+/// count below the number of hard cases.
+fn plan(p: &Pipeline, spec: &Spec, name: &str) -> Result<(Plan, u64)> {
+    if spec.exhaustive {
         let c = exhaustive_count(p);
         if c > MAX_EXHAUSTIVE {
             return Err(Error::Invalid(format!(
                 "--exhaustive would write {c} vectors for config {name}, more than the limit of {MAX_EXHAUSTIVE} (2^28); use --count"
             )));
         }
-        (Plan::Exhaustive, c)
-    } else {
-        if spec.count > MAX_EXHAUSTIVE {
-            return Err(Error::Invalid(format!(
-                "--count {} is more than the limit of {MAX_EXHAUSTIVE} (2^28) vectors per set; split it into several sets with different --seed",
-                spec.count
-            )));
-        }
-        let hard = p.hard_cases();
-        if spec.count < hard.len() as u64 {
-            return Err(Error::Invalid(format!(
-                "--count {} is smaller than the {} hard cases of config {name} (allowed: at least {})",
-                spec.count,
-                hard.len(),
-                hard.len()
-            )));
-        }
-        (
-            Plan::Sampled {
-                hard,
-                seed: spec.seed,
-            },
-            spec.count,
-        )
-    };
-    let names = class_names(match &plan {
-        Plan::Sampled { hard, .. } => hard,
-        Plan::Exhaustive => &[],
-    });
-    let kernel = Kernel::new(p);
-    let mut hasher = Sha256::new();
-    let mut class_counts = vec![0u64; names.len()];
-    if spec.format == VecFormat::Csv {
-        let header: Vec<&str> = layout.fields.iter().map(|f| f.name.as_str()).collect();
-        let line = format!("{}\n", header.join(","));
-        hasher.update(line.as_bytes());
-        sink(line.as_bytes())?;
+        return Ok((Plan::Exhaustive, c));
     }
+    if spec.count > MAX_EXHAUSTIVE {
+        return Err(Error::Invalid(format!(
+            "--count {} is more than the limit of {MAX_EXHAUSTIVE} (2^28) vectors per set; split it into several sets with different --seed",
+            spec.count
+        )));
+    }
+    let hard = p.hard_cases();
+    if spec.count < hard.len() as u64 {
+        return Err(Error::Invalid(format!(
+            "--count {} is smaller than the {} hard cases of config {name} (allowed: at least {})",
+            spec.count,
+            hard.len(),
+            hard.len()
+        )));
+    }
+    let seed = spec.seed;
+    Ok((Plan::Sampled { hard, seed }, spec.count))
+}
+
+/// Generate and format the `count` vectors of `plan` in chunks (a group of chunks in
+/// parallel, written in order) into `emit`; returns the number of vectors per class.
+fn write_chunks(
+    p: &Pipeline,
+    layout: &Layout,
+    spec: &Spec,
+    plan: &Plan,
+    classes: &[CoverageClass],
+    count: u64,
+    mut emit: impl FnMut(&[u8]) -> Result<()>,
+) -> Result<Vec<u64>> {
+    let kernel = Kernel::new(p);
+    let mut class_counts = vec![0u64; classes.len()];
     let chunks = count.div_ceil(CHUNK as u64);
     let group = (rayon::current_num_threads() as u64 * 2).max(2);
     let mut c0 = 0;
@@ -336,29 +196,35 @@ pub fn generate(
             .map(|c| {
                 let start = c * CHUNK as u64;
                 let len = (count - start).min(CHUNK as u64) as usize;
-                let inp = plan.chunk(p, &names, start, len);
-                let mut counts = vec![0u64; names.len()];
+                let inp = plan.chunk(p, classes, start, len);
+                let mut counts = vec![0u64; classes.len()];
                 for &k in &inp.class {
                     counts[k as usize] += 1;
                 }
-                (format_chunk(&kernel, &layout, spec, &inp), counts)
+                (format_chunk(&kernel, layout, spec, &inp), counts)
             })
             .collect();
         for (bytes, counts) in parts {
-            hasher.update(&bytes);
-            sink(&bytes)?;
+            emit(&bytes)?;
             for (t, c) in class_counts.iter_mut().zip(counts) {
                 *t += c;
             }
         }
         c0 = c1;
     }
-    let coverage = names
-        .into_iter()
-        .zip(class_counts)
-        .filter(|(_, c)| *c > 0)
-        .map(|(class, count)| Coverage { class, count })
-        .collect();
+    Ok(class_counts)
+}
+
+/// The manifest of a generated set whose data file has SHA-256 `data_sha`.
+fn manifest(
+    p: &Pipeline,
+    spec: &Spec,
+    name: &str,
+    layout: &Layout,
+    count: u64,
+    coverage: Vec<Coverage>,
+    data_sha: String,
+) -> Manifest {
     let rom = coef_rom(p);
     let rom_name = format!("{name}.coef.hex");
     let coef_rom = rom.as_ref().map(|r| FileRef {
@@ -366,28 +232,28 @@ pub fn generate(
         sha256: sha256_hex(r),
     });
     let latency = 6 + p.nl.is_some() as u32 + p.coef.is_some() as u32;
-    Ok(Manifest {
+    Manifest {
         glint_version: env!("CARGO_PKG_VERSION").to_string(),
-        config: cfg,
+        config: p.config().clone(),
         format: spec.format,
         data: FileRef {
             file: format!("{name}.{}", spec.format.extension()),
-            sha256: sha_hex(hasher),
+            sha256: data_sha,
         },
         count,
         seed: spec.seed,
         exhaustive: spec.exhaustive,
         taps: spec.taps,
-        width: layout.width,
+        width: layout.width(),
         hex_digits: layout.hex_digits(),
-        fields: layout.fields.clone(),
+        fields: layout.fields().to_vec(),
         coverage,
         rtl: Rtl {
-            params: rtl_params(p, &layout, rom.as_ref().map(|_| rom_name.as_str())),
+            params: rtl_params(p, layout, rom.as_ref().map(|_| rom_name.as_str())),
             latency,
         },
         coef_rom,
-    })
+    }
 }
 
 /// Evaluate and format one chunk of inputs.
@@ -397,51 +263,67 @@ fn format_chunk(k: &Kernel, layout: &Layout, spec: &Spec, inp: &gen::Inputs) -> 
     let (mut lobe, mut out) = (vec![0u64; len], vec![0u64; len]);
     let nl = p.nl.as_ref().map(|_| inp.nl.as_slice());
     k.eval(&inp.x, &inp.n, nl, &mut lobe, &mut out);
-    // columns in layout order
-    let mut cols: Vec<Vec<u64>> = Vec::with_capacity(layout.fields.len());
-    let ntaps = layout.fields.len() - 4 - p.nl.is_some() as usize;
-    if ntaps > 0 {
-        let mut taps = vec![Vec::with_capacity(len); ntaps];
-        for i in 0..len {
-            let t = p
-                .eval(inp.x[i], inp.n[i] as u32, nl.map(|v| v[i]))
-                .expect("generated inputs are in range");
-            for (col, tap) in taps.iter_mut().zip(&t.taps) {
-                col.push(tap.bits as u64);
-            }
-        }
-        cols.extend(taps);
-    }
-    cols.push(inp.x.clone());
-    cols.push(inp.n.iter().map(|&n| n as u64).collect());
-    if p.nl.is_some() {
-        cols.push(inp.nl.clone());
-    }
-    cols.push(lobe);
-    cols.push(out);
+    let n: Vec<u64> = inp.n.iter().map(|&n| n as u64).collect();
+    let taps = if spec.taps {
+        tap_columns(p, inp, nl)
+    } else {
+        Vec::new()
+    };
+    let cols: Vec<&[u64]> = layout
+        .fields()
+        .iter()
+        .map(|f| match f.kind {
+            FieldKind::X => &inp.x[..],
+            FieldKind::N => &n[..],
+            FieldKind::Nl => &inp.nl[..],
+            FieldKind::Lobe => &lobe[..],
+            FieldKind::Out => &out[..],
+            FieldKind::Tap(kind) => &taps.iter().find(|t| t.0 == kind).expect("a tap column").1,
+        })
+        .collect();
     let mut buf = Vec::with_capacity(len * (layout.hex_digits() as usize + 1));
     match spec.format {
         VecFormat::Readmemh => {
             let c: Vec<Column> = cols
                 .iter()
-                .zip(&layout.fields)
+                .zip(layout.fields())
                 .map(|(c, f)| Column::new(c, f.width))
                 .collect();
             write_hex_lines(&c, &mut buf);
         }
         VecFormat::Csv => decimal_lines(&cols, |_| String::new(), ("", "\n"), &mut buf),
         VecFormat::Jsonl => {
-            let key = |j: usize| format!("\"{}\":", layout.fields[j].name);
+            let key = |j: usize| format!("\"{}\":", layout.fields()[j].kind);
             decimal_lines(&cols, key, ("{", "}\n"), &mut buf)
         }
     }
     buf
 }
 
+/// Every stage's output for every input of a chunk (from [`Pipeline::eval`]), per stage.
+fn tap_columns(p: &Pipeline, inp: &gen::Inputs, nl: Option<&[u64]>) -> Vec<(StageKind, Vec<u64>)> {
+    let len = inp.x.len();
+    let mut taps: Vec<(StageKind, Vec<u64>)> = p
+        .stages()
+        .iter()
+        .map(|s| (s.kind, Vec::with_capacity(len)))
+        .collect();
+    for i in 0..len {
+        let t = p
+            .eval(inp.x[i], inp.n[i] as u32, nl.map(|v| v[i]))
+            .expect("generated inputs are in range");
+        for ((kind, col), tap) in taps.iter_mut().zip(&t.taps) {
+            debug_assert_eq!(*kind, tap.kind);
+            col.push(tap.bits as u64);
+        }
+    }
+    taps
+}
+
 /// One line per row of decimal values separated by `,`, each after its `key`, the line
 /// between `open` and `close` (csv and jsonl).
 fn decimal_lines(
-    cols: &[Vec<u64>],
+    cols: &[&[u64]],
     key: impl Fn(usize) -> String,
     (open, close): (&str, &str),
     buf: &mut Vec<u8>,

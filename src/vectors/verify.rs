@@ -1,7 +1,7 @@
 //! `glint verify`: compare a testbench's results file with a golden set.
 
 use super::hex::hex_field;
-use super::layout::{Field, VecFormat};
+use super::layout::{Field, FieldKind, VecFormat};
 use super::{sha256_hex, Manifest};
 use crate::error::{Error, Result};
 use std::path::Path;
@@ -79,10 +79,10 @@ fn read(path: &Path, what: &str) -> Result<Vec<u8>> {
 }
 
 fn show(f: &Field, v: u64) -> String {
-    if f.name == "n" {
+    if f.kind == FieldKind::N {
         format!("n={v}")
     } else {
-        format!("{}=0x{:0w$x}", f.name, v, w = f.width.div_ceil(4) as usize)
+        format!("{}=0x{:0w$x}", f.kind, v, w = f.width.div_ceil(4) as usize)
     }
 }
 
@@ -120,9 +120,10 @@ pub fn verify(golden: &Path, dut: &Path, fields: DutFields) -> Result<VerifyRepo
             m.count
         )));
     }
-    let layout = m.layout();
-    let out = layout.field("out").unwrap().clone();
-    let lobe = layout.field("lobe").unwrap().clone();
+    let layout = m
+        .layout()
+        .map_err(|e| Error::Invalid(format!("{}: {e}", golden.display())))?;
+    let (out, lobe) = (layout.out(), layout.lobe());
     let dbytes = read(dut, "DUT file")?;
     let dlines = vector_lines(&dbytes);
     if (dlines.len() as u64) < m.count {
@@ -166,9 +167,9 @@ pub fn verify(golden: &Path, dut: &Path, fields: DutFields) -> Result<VerifyRepo
     };
     // (field as in the golden layout, its LSB in the DUT line)
     let cmp: Vec<(Field, u32)> = match fields {
-        DutFields::All => layout.fields.iter().map(|f| (f.clone(), f.lsb)).collect(),
-        DutFields::LobeOut => vec![(lobe.clone(), out.width), (out.clone(), 0)],
-        _ => vec![(out.clone(), 0)],
+        DutFields::All => layout.fields().iter().map(|f| (*f, f.lsb)).collect(),
+        DutFields::LobeOut => vec![(lobe, out.width), (out, 0)],
+        _ => vec![(out, 0)],
     };
     let want = match fields {
         DutFields::All => d_all,
@@ -176,9 +177,9 @@ pub fn verify(golden: &Path, dut: &Path, fields: DutFields) -> Result<VerifyRepo
         _ => d_o,
     };
     let inputs: Vec<&Field> = layout
-        .fields
+        .fields()
         .iter()
-        .filter(|f| matches!(f.name.as_str(), "x" | "n" | "nl"))
+        .filter(|f| f.kind.is_input())
         .collect();
     let mut report = VerifyReport {
         vectors: m.count,
@@ -215,7 +216,7 @@ pub fn verify(golden: &Path, dut: &Path, fields: DutFields) -> Result<VerifyRepo
                     exp.push(show(f, e));
                 }
                 None => {
-                    got.push(format!("{}=X", f.name));
+                    got.push(format!("{}=X", f.kind));
                     exp.push(show(f, e));
                 }
             }

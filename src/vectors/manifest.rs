@@ -1,0 +1,247 @@
+//! The manifest `NAME.json` of a vector set: what it holds (config, layout, coverage by
+//! class), the SHA-256 of its files, and the `tb_cs16` parameters the reference RTL needs.
+
+use super::layout::{Field, FieldKind, Layout, VecFormat};
+use super::Spec;
+use crate::datapath::{CoefForm, Config, HardClass, Pipeline, StageKind};
+use crate::error::{Error, Result};
+use serde::de::{self, Deserializer};
+use serde::{Deserialize, Serialize, Serializer};
+use sha2::{Digest, Sha256};
+use std::collections::BTreeMap;
+use std::fmt;
+use std::path::Path;
+use std::str::FromStr;
+
+/// Why a vector is in a set: a hard-case class, or how a random or exhaustive vector was
+/// drawn. Manifests spell it `corner`, `clamp-edge`, `tie-<stage>`, `random-lit`,
+/// `random-uniform` or `exhaustive`.
+///
+/// ```
+/// use glint::{datapath::{HardClass, StageKind}, vectors::CoverageClass};
+/// assert_eq!(CoverageClass::Hard(HardClass::Tie(StageKind::Sq2)).to_string(), "tie-sq2");
+/// assert_eq!("random-lit".parse::<CoverageClass>().unwrap(), CoverageClass::RandomLit);
+/// assert!("random".parse::<CoverageClass>().is_err());
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum CoverageClass {
+    /// A hard case (see [`HardClass`]).
+    Hard(HardClass),
+    /// Random, drawn from the lit part of the lobe.
+    RandomLit,
+    /// Random, uniform over x.
+    RandomUniform,
+    /// One of every input code (`--exhaustive`).
+    Exhaustive,
+}
+
+impl CoverageClass {
+    /// Every class.
+    fn all() -> impl Iterator<Item = CoverageClass> {
+        let hard = [HardClass::Corner, HardClass::ClampEdge]
+            .into_iter()
+            .chain(StageKind::ALL.into_iter().map(HardClass::Tie));
+        hard.map(CoverageClass::Hard).chain([
+            CoverageClass::RandomLit,
+            CoverageClass::RandomUniform,
+            CoverageClass::Exhaustive,
+        ])
+    }
+}
+
+impl fmt::Display for CoverageClass {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            CoverageClass::Hard(h) => f.write_str(&h.name()),
+            CoverageClass::RandomLit => f.write_str("random-lit"),
+            CoverageClass::RandomUniform => f.write_str("random-uniform"),
+            CoverageClass::Exhaustive => f.write_str("exhaustive"),
+        }
+    }
+}
+
+impl FromStr for CoverageClass {
+    type Err = String;
+    fn from_str(s: &str) -> std::result::Result<CoverageClass, String> {
+        CoverageClass::all().find(|c| c.to_string() == s).ok_or_else(|| {
+            format!(
+                "unknown coverage class '{s}' (allowed: corner, clamp-edge, tie-<stage>, random-lit, random-uniform, exhaustive)"
+            )
+        })
+    }
+}
+
+impl Serialize for CoverageClass {
+    fn serialize<S: Serializer>(&self, s: S) -> std::result::Result<S::Ok, S::Error> {
+        s.collect_str(self)
+    }
+}
+
+impl<'de> Deserialize<'de> for CoverageClass {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> std::result::Result<CoverageClass, D::Error> {
+        String::deserialize(d)?.parse().map_err(de::Error::custom)
+    }
+}
+
+/// The number of vectors of one coverage class.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Coverage {
+    /// The class.
+    pub class: CoverageClass,
+    /// Vectors of the class.
+    pub count: u64,
+}
+
+/// A file of the set and its SHA-256 (lowercase hex).
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+pub struct FileRef {
+    /// The file name, relative to the manifest's directory.
+    pub file: String,
+    /// Its SHA-256, lowercase hex.
+    pub sha256: String,
+}
+
+/// What the reference RTL needs to run the set: `tb_cs16` parameters (`NAME=VALUE` for
+/// `hdl_ref/run_*.sh`; `COEF_ROM` is relative to the manifest's directory) and the latency.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Rtl {
+    /// Parameter name → value, ready for `NAME=VALUE`.
+    pub params: BTreeMap<String, String>,
+    /// Cycles from an accepted input to its output (6 + has nl + has coef).
+    pub latency: u32,
+}
+
+/// The manifest `NAME.json` of a vector set.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Manifest {
+    /// The glint version that wrote the set.
+    pub glint_version: String,
+    /// The full normalized datapath config.
+    pub config: Config,
+    /// The text format of the data file.
+    pub format: VecFormat,
+    /// The data file (in the manifest's directory) and its SHA-256.
+    pub data: FileRef,
+    /// Number of vectors (lines; the csv header is not counted).
+    pub count: u64,
+    /// Seed of the random part.
+    pub seed: u64,
+    /// Every input code instead of hard cases + random.
+    pub exhaustive: bool,
+    /// Every stage's output is a field.
+    pub taps: bool,
+    /// Packed width of a vector in bits, and hex digits per `readmemh` line.
+    pub width: u32,
+    /// ⌈width / 4⌉.
+    pub hex_digits: u32,
+    /// The fields, MSB first.
+    pub fields: Vec<Field>,
+    /// In the order the classes appear in the file (hard cases first).
+    pub coverage: Vec<Coverage>,
+    /// What `hdl_ref/tb_cs16.v` needs to run the set.
+    pub rtl: Rtl,
+    /// The coefficient ROM (1009 lines, line i = c(16 + i)) for a table coefficient.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub coef_rom: Option<FileRef>,
+}
+
+impl Manifest {
+    /// Read a manifest file (one-line error naming the file).
+    pub fn load(path: &Path) -> Result<Manifest> {
+        let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+        serde_json::from_str(&text).map_err(|e| {
+            Error::Invalid(format!(
+                "{}: not a glint vector manifest: {e}",
+                path.display()
+            ))
+        })
+    }
+
+    /// The spec that regenerates this set.
+    pub fn spec(&self) -> Spec {
+        Spec {
+            count: self.count,
+            exhaustive: self.exhaustive,
+            seed: self.seed,
+            taps: self.taps,
+            format: self.format,
+        }
+    }
+
+    /// The layout of its vectors, checked (see [`Layout::from_fields`]).
+    pub fn layout(&self) -> std::result::Result<Layout, String> {
+        Layout::from_fields(self.fields.clone())
+    }
+}
+
+pub(super) fn sha_hex(h: Sha256) -> String {
+    h.finalize().iter().map(|b| format!("{b:02x}")).collect()
+}
+
+/// SHA-256 of bytes, lowercase hex.
+///
+/// ```
+/// assert_eq!(glint::vectors::sha256_hex(b"abc"),
+///     "ba7816bf8f01cfea414140de5dae2223b00361a396177a9cb410ff61f20015ad");
+/// ```
+pub fn sha256_hex(bytes: &[u8]) -> String {
+    let mut h = Sha256::new();
+    h.update(bytes);
+    sha_hex(h)
+}
+
+/// The `tb_cs16` parameters of a pipeline and a layout (see `hdl_ref/README.md`).
+pub fn rtl_params(
+    p: &Pipeline,
+    layout: &Layout,
+    rom_file: Option<&str>,
+) -> BTreeMap<String, String> {
+    let mut m = BTreeMap::new();
+    let mut put = |k: &str, v: String| {
+        m.insert(k.to_string(), v);
+    };
+    put("F_IN", p.f_in.to_string());
+    put("F_MUL", p.f_mul.to_string());
+    put("RND_MUL", p.mul.round.rtl_code().to_string());
+    for (k, s) in p.sq.iter().enumerate() {
+        put(&format!("F_SQ{}", k + 1), s.to.to_string());
+        put(&format!("RND_SQ{}", k + 1), s.round.rtl_code().to_string());
+    }
+    put("HAS_NL", (p.nl.is_some() as u32).to_string());
+    if let Some(s) = &p.nl {
+        put("F_NLIN", s.input_frac.to_string());
+        put("F_NL", s.frac.to_string());
+        put("RND_NL", s.round.rtl_code().to_string());
+    }
+    put("HAS_COEF", (p.coef.is_some() as u32).to_string());
+    if let Some(c) = &p.coef {
+        put("C_FRAC", c.coef.format.frac.to_string());
+        put("C_INT", c.coef.format.int.to_string());
+        match &c.coef.form {
+            CoefForm::Linear { a, b } => {
+                put("COEF_KIND", "0".into());
+                put("COEF_A", a.to_string());
+                put("COEF_B", b.to_string());
+            }
+            CoefForm::Table => {
+                put("COEF_KIND", "1".into());
+                put("COEF_ROM", rom_file.unwrap_or("coef_rom.hex").to_string());
+            }
+        }
+        put("F_OUT", c.out.frac.to_string());
+        put("I_OUT", c.out.int.to_string());
+        put("RND_OUT", c.round.rtl_code().to_string());
+        put("OVF_OUT", c.overflow.rtl_code().to_string());
+    }
+    let lobe = layout.lobe();
+    let nl_lsb = layout
+        .field(FieldKind::Nl)
+        .map_or(lobe.lsb + lobe.width, |f| f.lsb);
+    put("OUT_LSB", layout.out().lsb.to_string());
+    put("LOBE_LSB", lobe.lsb.to_string());
+    put("NL_LSB", nl_lsb.to_string());
+    put("N_LSB", layout.n().lsb.to_string());
+    put("X_LSB", layout.x().lsb.to_string());
+    put("VEC_W", layout.width().to_string());
+    m
+}
