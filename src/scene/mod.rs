@@ -19,10 +19,13 @@
 //! assert_eq!(r.total().h, 0);
 //! ```
 
+mod counts;
 mod format;
+mod geometry;
 mod output;
 mod render;
 
+pub use counts::{MaterialCounts, StageCounts};
 pub use format::{
     config_for, Camera, ConfigSpec, Light, Material, Object, Scene, SceneFile, Vec3, MAX_RESOLUTION,
 };
@@ -30,4 +33,4 @@ pub use output::{
     error_map, heat, label, outputs, srgb8, tone_map, ChannelError, Comparison, Outputs, Rgb8,
     Stats,
 };
-pub use render::{render, weight_channel, MaterialCounts, Render, StageCounts};
+pub use render::{render, weight_channel, Render};

@@ -4,8 +4,9 @@
 //! exposure, clamped to [0, 1], sRGB-encoded to 8 bits. Errors and PSNR are measured in
 //! *display units*: radiance times the exposure, so 1.0 is white.
 
+use super::counts::{MaterialCounts, StageCounts};
 use super::format::Vec3;
-use super::render::{MaterialCounts, Render, StageCounts};
+use super::render::Render;
 use crate::error::{Error, Result};
 use serde::Serialize;
 use std::path::Path;

@@ -11,91 +11,18 @@
 //! and evaluated by [`Kernel::eval`]. Finally each channel with ks · light > 0 is weighted (see
 //! [`weight_channel`]).
 
-use super::format::{Light, Object, Scene, Vec3};
-use crate::datapath::{coef_f64, Pipeline, Requant};
+use super::counts::{MaterialCounts, StageCounts};
+use super::format::{Material, Object, Scene, Vec3};
+use super::geometry::{dot, hit, light_at, normal_at, scale, Rays};
+use crate::datapath::{coef_f64, Config, Pipeline, Requant};
 use crate::error::Result;
 use crate::format::Round;
 use crate::kernel::Kernel;
 use crate::reference::{cos_n, cs16, lobe_cosine, Model};
 use rayon::prelude::*;
-use serde::Serialize;
 
 /// Rows per parallel task.
 const TILE_ROWS: usize = 4;
-/// Offset along a ray to leave the surface it starts on.
-const EPS: f64 = 1e-7;
-
-/// How many times each stage ran, for one material or summed.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, serde::Deserialize)]
-pub struct StageCounts {
-    /// Mirror-vector dot products R·V (Phong models).
-    #[serde(rename = "R")]
-    pub r: u64,
-    /// Halfway-vector dot products N·H (Blinn models).
-    #[serde(rename = "H")]
-    pub h: u64,
-    /// N·L quantized into the datapath's N·L input (modified models).
-    #[serde(rename = "NL")]
-    pub nl_input: u64,
-    /// `sub` stage.
-    pub sub: u64,
-    /// `mul` stage.
-    pub mul: u64,
-    /// `clamp` stage.
-    pub clamp: u64,
-    /// Samples whose clamp gave 0 (m ≥ 1), so the squarings were skipped.
-    pub clamped: u64,
-    /// First squaring.
-    pub sq1: u64,
-    /// Second squaring.
-    pub sq2: u64,
-    /// Third squaring.
-    pub sq3: u64,
-    /// Fourth squaring.
-    pub sq4: u64,
-    /// The N·L multiply stage.
-    pub nl: u64,
-    /// The coefficient multiply stage.
-    pub coef: u64,
-    /// Per-channel ks · light colour multiplies.
-    pub ks: u64,
-}
-
-impl StageCounts {
-    fn add(&mut self, o: &StageCounts) {
-        self.r += o.r;
-        self.h += o.h;
-        self.nl_input += o.nl_input;
-        self.sub += o.sub;
-        self.mul += o.mul;
-        self.clamp += o.clamp;
-        self.clamped += o.clamped;
-        self.sq1 += o.sq1;
-        self.sq2 += o.sq2;
-        self.sq3 += o.sq3;
-        self.sq4 += o.sq4;
-        self.nl += o.nl;
-        self.coef += o.coef;
-        self.ks += o.ks;
-    }
-}
-
-/// Counts for one material.
-#[derive(Debug, Clone, Default, PartialEq, Serialize, serde::Deserialize)]
-pub struct MaterialCounts {
-    /// The material's name.
-    pub name: String,
-    /// Its model.
-    pub model: String,
-    /// The stages its pipeline has.
-    pub pipeline: Vec<String>,
-    /// Pixels whose primary ray hits it.
-    pub pixels: u64,
-    /// Pixel–light pairs that were lit and had a non-zero specular weight (evaluated).
-    pub samples: u64,
-    /// Per-stage evaluations.
-    pub stages: StageCounts,
-}
 
 /// A rendered scene: linear RGB images (row-major, width × height) and the counts.
 #[derive(Debug, Clone)]
@@ -116,22 +43,15 @@ pub struct Render {
     pub materials: Vec<MaterialCounts>,
 }
 
-/// The pipeline of one material and what the per-channel weighting needs.
-struct Mat {
-    model: Model,
-    n: u16,
-    ks: Vec3,
-    kd: Option<Vec3>,
-    kernel: Kernel,
-    /// f64 coefficient when the pipeline has a coef stage, else 1.
-    coef: f64,
-    f_in: u32,
-    one_mul: u128,
-    f_nl: Option<u32>,
-    has_coef: bool,
-    f_out: u32,
-    ks_rq: Requant,
-    active: bool,
+impl Render {
+    /// The stage counts summed over materials.
+    pub fn total(&self) -> StageCounts {
+        let mut s = StageCounts::default();
+        for m in &self.materials {
+            s.add(&m.stages);
+        }
+        s
+    }
 }
 
 /// Round a real ≥ 0 to `frac` fraction bits, nearest, ties to even (as `quantize_unit` does).
@@ -154,73 +74,117 @@ pub fn weight_channel(out: u128, w: f64, f_out: u32) -> u128 {
     Requant::new(2 * f_out, f_out, Round::HalfEven).apply(out * code(w, f_out))
 }
 
-fn sub(a: Vec3, b: Vec3) -> Vec3 {
-    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
-}
-fn dot(a: Vec3, b: Vec3) -> f64 {
-    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
-}
-fn cross(a: Vec3, b: Vec3) -> Vec3 {
-    [
-        a[1] * b[2] - a[2] * b[1],
-        a[2] * b[0] - a[0] * b[2],
-        a[0] * b[1] - a[1] * b[0],
-    ]
-}
-fn scale(a: Vec3, s: f64) -> Vec3 {
-    [a[0] * s, a[1] * s, a[2] * s]
-}
-fn norm(a: Vec3) -> Vec3 {
-    scale(a, 1.0 / dot(a, a).sqrt())
+/// The pipeline of one material and what shading with it needs.
+struct Mat {
+    model: Model,
+    n: u16,
+    ks: Vec3,
+    kd: Option<Vec3>,
+    kernel: Kernel,
+    /// f64 coefficient when the pipeline has a coef stage, else 1.
+    coef: f64,
+    f_in: u32,
+    /// 1.0 in the `mul` stage's format: m ≥ this is clamped to 0.
+    one_mul: u128,
+    f_nl: Option<u32>,
+    has_coef: bool,
+    f_out: u32,
+    /// Some channel of ks is > 0.
+    active: bool,
 }
 
-/// The nearest hit of a ray along unit `d` from `o` with t in (EPS, tmax): (t, object).
-fn hit(objects: &[Object], o: Vec3, d: Vec3, tmax: f64) -> Option<(f64, usize)> {
-    let mut best: Option<(f64, usize)> = None;
-    for (i, ob) in objects.iter().enumerate() {
-        let t = match ob {
-            Object::Sphere { center, radius, .. } => {
-                let oc = sub(o, *center);
-                let b = dot(oc, d);
-                let c = dot(oc, oc) - radius * radius;
-                let disc = b * b - c;
-                if disc < 0.0 {
-                    continue;
-                }
-                let s = disc.sqrt();
-                let t0 = -b - s;
-                if t0 > EPS {
-                    t0
-                } else {
-                    -b + s
-                }
-            }
-            Object::Plane { point, normal, .. } => {
-                let den = dot(d, *normal);
-                if den == 0.0 {
-                    continue;
-                }
-                dot(sub(*point, o), *normal) / den
-            }
+impl Mat {
+    fn new(m: &Material, c: &Config) -> Result<Mat> {
+        let p = Pipeline::new(c)?;
+        let has_coef = p.coef.is_some();
+        let coef = if has_coef {
+            coef_f64(p.config().coef, m.model, m.n as f64)
+        } else {
+            1.0
         };
-        if t > EPS && t < tmax && best.is_none_or(|(bt, _)| t < bt) {
-            best = Some((t, i));
-        }
+        Ok(Mat {
+            model: m.model,
+            n: m.n,
+            ks: m.ks,
+            kd: m.kd,
+            coef,
+            f_in: p.f_in,
+            one_mul: 1u128 << p.f_mul,
+            f_nl: p.nl.map(|s| s.input_frac),
+            has_coef,
+            f_out: p.out_format().frac,
+            active: m.ks.iter().any(|&k| k > 0.0),
+            kernel: Kernel::new(&p),
+        })
     }
-    best
+
+    /// Whether input code `xc` is clamped (`sub`, `mul`: m ≥ 1), so that its output is 0.
+    fn clamped(&self, xc: u64) -> bool {
+        let d = (1u128 << self.f_in) - xc as u128;
+        self.kernel.pipeline().mul.apply(d * self.n as u128) >= self.one_mul
+    }
+
+    /// The names of its pipeline's stages.
+    fn stage_names(&self) -> Vec<String> {
+        let p = self.kernel.pipeline();
+        p.stages()
+            .iter()
+            .map(|s| s.kind.name().to_string())
+            .collect()
+    }
 }
 
-fn normal_at(ob: &Object, p: Vec3) -> Vec3 {
-    match ob {
-        Object::Sphere { center, .. } => norm(sub(p, *center)),
-        Object::Plane { normal, .. } => norm(*normal),
-    }
+/// The four images of a tile (or of the whole render), one value per pixel.
+struct Images {
+    diffuse: Vec<Vec3>,
+    reference: Vec<Vec3>,
+    cs16: Vec<Vec3>,
+    fixed: Vec<Vec3>,
 }
 
-/// One evaluated sample waiting for the kernel: where it goes and its channel weights.
+/// What one tile counted for one material.
+#[derive(Debug, Clone, Default)]
+struct Tally {
+    pixels: u64,
+    samples: u64,
+    stages: StageCounts,
+}
+
+/// One sample waiting for the kernel: where it goes and its channel weights.
 struct Pending {
     pixel: usize,
     w: Vec3,
+}
+
+/// One material's samples of a tile, gathered for the kernel: its input slices and where
+/// each result goes.
+#[derive(Default)]
+struct Gather {
+    x: Vec<u64>,
+    nl: Vec<u64>,
+    pending: Vec<Pending>,
+}
+
+/// A rendered tile: its images and per material what it counted.
+struct Tile {
+    img: Images,
+    tally: Vec<Tally>,
+}
+
+/// A surface point seen by the camera: where it is, towards the eye, its normal (facing
+/// the eye).
+struct Surface {
+    p: Vec3,
+    v: Vec3,
+    nrm: Vec3,
+}
+
+/// The light arriving at a surface point: towards the light, its colour, and N·L (> 0).
+#[derive(Clone, Copy)]
+struct Incoming {
+    l: Vec3,
+    e: Vec3,
+    nl: f64,
 }
 
 /// Render `scene`; `progress(rows)` is called as rows finish (from worker threads).
@@ -230,264 +194,225 @@ pub fn render(scene: &Scene, progress: &(dyn Fn(u64) + Sync)) -> Result<Render> 
         .materials
         .iter()
         .zip(&scene.configs)
-        .map(|(m, c)| {
-            let p = Pipeline::new(c)?;
-            let has_coef = p.coef.is_some();
-            let coef = if has_coef {
-                coef_f64(p.config().coef, m.model, m.n as f64)
-            } else {
-                1.0
-            };
-            let f_out = p.out_format().frac;
-            Ok(Mat {
-                model: m.model,
-                n: m.n,
-                ks: m.ks,
-                kd: m.kd,
-                coef,
-                f_in: p.f_in,
-                one_mul: 1u128 << p.f_mul,
-                f_nl: p.nl.map(|s| s.input_frac),
-                has_coef,
-                f_out,
-                ks_rq: Requant::new(2 * f_out, f_out, Round::HalfEven),
-                active: m.ks.iter().any(|&k| k > 0.0),
-                kernel: Kernel::new(&p),
-            })
-        })
+        .map(|(m, c)| Mat::new(m, c))
         .collect::<Result<Vec<_>>>()?;
-    let pipelines: Vec<Vec<String>> = mats
-        .iter()
-        .map(|m| {
-            m.kernel
-                .pipeline()
-                .stages()
-                .iter()
-                .map(|s| s.kind.name().to_string())
-                .collect()
-        })
-        .collect();
-
-    let cam = &f.camera;
-    let (w, h) = (cam.width as usize, cam.height as usize);
-    let fwd = norm(sub(cam.target, cam.position));
-    let mut up = norm(cam.up.unwrap_or([0.0, 1.0, 0.0]));
-    if cross(fwd, up).iter().all(|c| c.abs() < 1e-12) {
-        up = if fwd[2].abs() < 0.9 {
-            [0.0, 0.0, 1.0]
-        } else {
-            [1.0, 0.0, 0.0]
-        };
-    }
-    let right = norm(cross(fwd, up));
-    let upv = cross(right, fwd);
-    let th = (cam.fov.to_radians() * 0.5).tan();
-    let aspect = w as f64 / h as f64;
-
-    struct Tile {
-        diffuse: Vec<Vec3>,
-        reference: Vec<Vec3>,
-        cs16: Vec<Vec3>,
-        fixed: Vec<Vec3>,
-        counts: Vec<(u64, u64, StageCounts)>,
-    }
-
+    let rays = Rays::new(&f.camera);
+    let h = rays.height;
     let tiles: Vec<Tile> = (0..h.div_ceil(TILE_ROWS))
         .into_par_iter()
         .map(|ti| {
             let y0 = ti * TILE_ROWS;
             let y1 = (y0 + TILE_ROWS).min(h);
-            let np = (y1 - y0) * w;
-            let mut t = Tile {
-                diffuse: vec![[0.0; 3]; np],
-                reference: vec![[0.0; 3]; np],
-                cs16: vec![[0.0; 3]; np],
-                fixed: vec![[0.0; 3]; np],
-                counts: vec![(0, 0, StageCounts::default()); mats.len()],
-            };
-            // Per material: the kernel's input slices and where each result goes.
-            let mut xs: Vec<Vec<u64>> = vec![Vec::new(); mats.len()];
-            let mut nls: Vec<Vec<u64>> = vec![Vec::new(); mats.len()];
-            let mut pend: Vec<Vec<Pending>> = (0..mats.len()).map(|_| Vec::new()).collect();
-            for y in y0..y1 {
-                for x in 0..w {
-                    let pix = (y - y0) * w + x;
-                    let px = (2.0 * (x as f64 + 0.5) / w as f64 - 1.0) * th * aspect;
-                    let py = (1.0 - 2.0 * (y as f64 + 0.5) / h as f64) * th;
-                    let d = norm([
-                        fwd[0] + px * right[0] + py * upv[0],
-                        fwd[1] + px * right[1] + py * upv[1],
-                        fwd[2] + px * right[2] + py * upv[2],
-                    ]);
-                    let Some((tt, oi)) = hit(&f.objects, cam.position, d, f64::INFINITY) else {
-                        continue;
-                    };
-                    let mi = scene.object_material[oi];
-                    let m = &mats[mi];
-                    t.counts[mi].0 += 1;
-                    let p = [
-                        cam.position[0] + tt * d[0],
-                        cam.position[1] + tt * d[1],
-                        cam.position[2] + tt * d[2],
-                    ];
-                    let v = scale(d, -1.0);
-                    let mut nrm = normal_at(&f.objects[oi], p);
-                    if dot(nrm, v) < 0.0 {
-                        if matches!(f.objects[oi], Object::Plane { .. }) {
-                            nrm = scale(nrm, -1.0);
-                        } else {
-                            continue;
-                        }
-                    }
-                    for light in &f.lights {
-                        let (l, e, dist) = match light {
-                            Light::Directional {
-                                direction,
-                                intensity,
-                            } => (scale(norm(*direction), -1.0), *intensity, f64::INFINITY),
-                            Light::Point {
-                                position,
-                                intensity,
-                            } => {
-                                let dl = sub(*position, p);
-                                let d2 = dot(dl, dl);
-                                (norm(dl), scale(*intensity, 1.0 / d2), d2.sqrt())
-                            }
-                        };
-                        let nl = dot(nrm, l);
-                        if nl <= 0.0 {
-                            continue;
-                        }
-                        if f.shadows && hit(&f.objects, p, l, dist).is_some() {
-                            continue;
-                        }
-                        if let Some(kd) = m.kd {
-                            for c in 0..3 {
-                                t.diffuse[pix][c] += kd[c] * e[c] * nl / std::f64::consts::PI;
-                            }
-                        }
-                        if !m.active {
-                            continue;
-                        }
-                        let wv = [m.ks[0] * e[0], m.ks[1] * e[1], m.ks[2] * e[2]];
-                        if wv.iter().all(|&c| c <= 0.0) {
-                            continue;
-                        }
-                        let cnt = &mut t.counts[mi];
-                        cnt.1 += 1;
-                        let st = &mut cnt.2;
-                        let lc = lobe_cosine(m.model, l, v, nrm);
-                        if m.model.uses_half_vector() {
-                            st.h += 1;
-                        } else {
-                            st.r += 1;
-                        }
-                        let nlf = if m.model.uses_nl() { nl.min(1.0) } else { 1.0 };
-                        let sc = m.coef * nlf;
-                        let (cr, cc) = (cos_n(lc, m.n as f64) * sc, cs16(lc, m.n as f64) * sc);
-                        for (c, wc) in wv.iter().enumerate() {
-                            t.reference[pix][c] += wc * cr;
-                            t.cs16[pix][c] += wc * cc;
-                        }
-                        // The datapath: sub, mul and the clamp check first.
-                        let xc = code(lc, m.f_in) as u64;
-                        st.sub += 1;
-                        st.mul += 1;
-                        st.clamp += 1;
-                        let dd = (1u128 << m.f_in) - xc as u128;
-                        if m.kernel.pipeline().mul.apply(dd * m.n as u128) >= m.one_mul {
-                            st.clamped += 1;
-                            continue;
-                        }
-                        xs[mi].push(xc);
-                        if let Some(fnl) = m.f_nl {
-                            st.nl_input += 1;
-                            nls[mi].push(code(nlf, fnl) as u64);
-                        }
-                        pend[mi].push(Pending { pixel: pix, w: wv });
-                    }
-                }
-            }
-            let mut lobe = Vec::new();
-            let mut out = Vec::new();
-            for (mi, m) in mats.iter().enumerate() {
-                let k = xs[mi].len();
-                if k == 0 {
-                    continue;
-                }
-                let ns = vec![m.n; k];
-                lobe.resize(k, 0);
-                out.resize(k, 0);
-                let nl = m.f_nl.map(|_| &nls[mi][..]);
-                m.kernel
-                    .eval(&xs[mi], &ns, nl, &mut lobe[..k], &mut out[..k]);
-                let st = &mut t.counts[mi].2;
-                st.sq1 += k as u64;
-                st.sq2 += k as u64;
-                st.sq3 += k as u64;
-                st.sq4 += k as u64;
-                if m.f_nl.is_some() {
-                    st.nl += k as u64;
-                }
-                if m.has_coef {
-                    st.coef += k as u64;
-                }
-                let unit = (-(m.f_out as f64)).exp2();
-                for (pd, &o) in pend[mi].iter().zip(&out[..k]) {
-                    for c in 0..3 {
-                        if pd.w[c] > 0.0 {
-                            st.ks += 1;
-                            let y = m.ks_rq.apply(o as u128 * code(pd.w[c], m.f_out));
-                            t.fixed[pd.pixel][c] += y as f64 * unit;
-                        }
-                    }
-                }
-            }
+            let t = render_tile(scene, &mats, &rays, y0, y1);
             progress((y1 - y0) as u64);
             t
         })
         .collect();
+    Ok(assemble(scene, &mats, &rays, tiles))
+}
 
+/// Rows `y0..y1`: every pixel shaded in f64 and its datapath samples gathered per material,
+/// then each material's samples through its kernel.
+fn render_tile(scene: &Scene, mats: &[Mat], rays: &Rays, y0: usize, y1: usize) -> Tile {
+    let w = rays.width;
+    let np = (y1 - y0) * w;
+    let mut t = Tile {
+        img: Images {
+            diffuse: vec![[0.0; 3]; np],
+            reference: vec![[0.0; 3]; np],
+            cs16: vec![[0.0; 3]; np],
+            fixed: vec![[0.0; 3]; np],
+        },
+        tally: vec![Tally::default(); mats.len()],
+    };
+    let mut gathers: Vec<Gather> = (0..mats.len()).map(|_| Gather::default()).collect();
+    for y in y0..y1 {
+        for x in 0..w {
+            let pix = (y - y0) * w + x;
+            shade_pixel(scene, mats, rays, (x, y), pix, &mut t, &mut gathers);
+        }
+    }
+    for ((m, g), tally) in mats.iter().zip(&gathers).zip(&mut t.tally) {
+        evaluate(m, g, &mut t.img.fixed, &mut tally.stages);
+    }
+    t
+}
+
+/// One pixel: its primary ray's hit (else nothing), the surface facing the eye (a plane is
+/// seen from either side, a sphere's back never), then every light.
+fn shade_pixel(
+    scene: &Scene,
+    mats: &[Mat],
+    rays: &Rays,
+    (x, y): (usize, usize),
+    pix: usize,
+    t: &mut Tile,
+    gathers: &mut [Gather],
+) {
+    let f = &scene.file;
+    let d = rays.dir(x, y);
+    let Some((tt, oi)) = hit(&f.objects, rays.position, d, f64::INFINITY) else {
+        return;
+    };
+    let mi = scene.object_material[oi];
+    t.tally[mi].pixels += 1;
+    let o = rays.position;
+    let p = [o[0] + tt * d[0], o[1] + tt * d[1], o[2] + tt * d[2]];
+    let v = scale(d, -1.0);
+    let mut nrm = normal_at(&f.objects[oi], p);
+    if dot(nrm, v) < 0.0 {
+        if !matches!(f.objects[oi], Object::Plane { .. }) {
+            return;
+        }
+        nrm = scale(nrm, -1.0);
+    }
+    let s = Surface { p, v, nrm };
+    for light in &f.lights {
+        let (l, e, dist) = light_at(light, s.p);
+        let nl = dot(s.nrm, l);
+        if nl <= 0.0 || (f.shadows && hit(&f.objects, s.p, l, dist).is_some()) {
+            continue;
+        }
+        let (tally, g) = (&mut t.tally[mi], &mut gathers[mi]);
+        shade_light(
+            &mats[mi],
+            &s,
+            &Incoming { l, e, nl },
+            pix,
+            &mut t.img,
+            tally,
+            g,
+        );
+    }
+}
+
+/// One light reaching a surface point (N·L > 0, not shadowed): the f64 diffuse term, and,
+/// when some channel of ks · light colour is > 0, the specular term.
+fn shade_light(
+    m: &Mat,
+    s: &Surface,
+    inc: &Incoming,
+    pix: usize,
+    img: &mut Images,
+    tally: &mut Tally,
+    g: &mut Gather,
+) {
+    let Incoming { l, e, nl } = *inc;
+    if let Some(kd) = m.kd {
+        for c in 0..3 {
+            img.diffuse[pix][c] += kd[c] * e[c] * nl / std::f64::consts::PI;
+        }
+    }
+    if !m.active {
+        return;
+    }
+    let wv = [m.ks[0] * e[0], m.ks[1] * e[1], m.ks[2] * e[2]];
+    if wv.iter().all(|&c| c <= 0.0) {
+        return;
+    }
+    tally.samples += 1;
+    let st = &mut tally.stages;
+    let lc = lobe_cosine(m.model, l, s.v, s.nrm);
+    if m.model.uses_half_vector() {
+        st.h += 1;
+    } else {
+        st.r += 1;
+    }
+    let nlf = if m.model.uses_nl() { nl.min(1.0) } else { 1.0 };
+    let sc = m.coef * nlf;
+    let (cr, cc) = (cos_n(lc, m.n as f64) * sc, cs16(lc, m.n as f64) * sc);
+    for (c, wc) in wv.iter().enumerate() {
+        img.reference[pix][c] += wc * cr;
+        img.cs16[pix][c] += wc * cc;
+    }
+    gather(m, lc, nlf, Pending { pixel: pix, w: wv }, st, g);
+}
+
+/// The datapath part of one sample: the input code, `sub`, `mul` and the clamp check (a
+/// clamped sample has output 0 and stops here), then the sample and N·L's code (modified
+/// models) are queued for the kernel.
+fn gather(m: &Mat, lc: f64, nlf: f64, pd: Pending, st: &mut StageCounts, g: &mut Gather) {
+    let xc = code(lc, m.f_in) as u64;
+    st.sub += 1;
+    st.mul += 1;
+    st.clamp += 1;
+    if m.clamped(xc) {
+        st.clamped += 1;
+        return;
+    }
+    g.x.push(xc);
+    if let Some(fnl) = m.f_nl {
+        st.nl_input += 1;
+        g.nl.push(code(nlf, fnl) as u64);
+    }
+    g.pending.push(pd);
+}
+
+/// One material's gathered samples through its kernel, each channel with a weight > 0
+/// weighted by [`weight_channel`] into the fixed image.
+fn evaluate(m: &Mat, g: &Gather, fixed: &mut [Vec3], st: &mut StageCounts) {
+    let k = g.x.len();
+    if k == 0 {
+        return;
+    }
+    let ns = vec![m.n; k];
+    let (mut lobe, mut out) = (vec![0; k], vec![0; k]);
+    let nl = m.f_nl.map(|_| &g.nl[..]);
+    m.kernel.eval(&g.x, &ns, nl, &mut lobe, &mut out);
+    st.sq1 += k as u64;
+    st.sq2 += k as u64;
+    st.sq3 += k as u64;
+    st.sq4 += k as u64;
+    if m.f_nl.is_some() {
+        st.nl += k as u64;
+    }
+    if m.has_coef {
+        st.coef += k as u64;
+    }
+    let unit = (-(m.f_out as f64)).exp2();
+    for (pd, &o) in g.pending.iter().zip(&out) {
+        for (px, &w) in fixed[pd.pixel].iter_mut().zip(&pd.w) {
+            if w > 0.0 {
+                st.ks += 1;
+                *px += weight_channel(o as u128, w, m.f_out) as f64 * unit;
+            }
+        }
+    }
+}
+
+/// The tiles, in row order, into one render with the counts summed per material.
+fn assemble(scene: &Scene, mats: &[Mat], rays: &Rays, tiles: Vec<Tile>) -> Render {
+    let np = rays.width * rays.height;
     let mut r = Render {
-        width: w,
-        height: h,
-        diffuse: Vec::with_capacity(w * h),
-        reference: Vec::with_capacity(w * h),
-        cs16: Vec::with_capacity(w * h),
-        fixed: Vec::with_capacity(w * h),
-        materials: f
+        width: rays.width,
+        height: rays.height,
+        diffuse: Vec::with_capacity(np),
+        reference: Vec::with_capacity(np),
+        cs16: Vec::with_capacity(np),
+        fixed: Vec::with_capacity(np),
+        materials: scene
+            .file
             .materials
             .iter()
-            .zip(pipelines)
-            .map(|(m, p)| MaterialCounts {
+            .zip(mats)
+            .map(|(m, mat)| MaterialCounts {
                 name: m.name.clone(),
                 model: m.model.name().to_string(),
-                pipeline: p,
+                pipeline: mat.stage_names(),
                 ..Default::default()
             })
             .collect(),
     };
     for t in tiles {
-        r.diffuse.extend(t.diffuse);
-        r.reference.extend(t.reference);
-        r.cs16.extend(t.cs16);
-        r.fixed.extend(t.fixed);
-        for (mc, (px, s, st)) in r.materials.iter_mut().zip(t.counts) {
-            mc.pixels += px;
-            mc.samples += s;
-            mc.stages.add(&st);
+        r.diffuse.extend(t.img.diffuse);
+        r.reference.extend(t.img.reference);
+        r.cs16.extend(t.img.cs16);
+        r.fixed.extend(t.img.fixed);
+        for (mc, tally) in r.materials.iter_mut().zip(t.tally) {
+            mc.pixels += tally.pixels;
+            mc.samples += tally.samples;
+            mc.stages.add(&tally.stages);
         }
     }
-    Ok(r)
-}
-
-impl Render {
-    /// The stage counts summed over materials.
-    pub fn total(&self) -> StageCounts {
-        let mut s = StageCounts::default();
-        for m in &self.materials {
-            s.add(&m.stages);
-        }
-        s
-    }
+    r
 }
