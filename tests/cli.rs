@@ -31,8 +31,31 @@ fn eval_q16_json_has_stages_and_references() {
         (lobe - cs16).abs() < 2f64.powi(-11),
         "lobe {lobe} cs16 {cs16}"
     );
-    assert!((cs16 - 0.2634).abs() < 1e-3);
-    assert!(v["out"]["bits"].is_string() && v["out"]["value"].is_number());
+    // Every stage's bits from docs/datapath.md with plain integers: q16 is UQ1.16 with
+    // trunc everywhere, m = n·d/16 in UQ7.16, c(n) = A·n with A = round(1.063/(2π)·2^16)
+    // (the paper's Phong line, 16 fraction bits), out = trunc(lobe·c(n)) in UQ8.16.
+    let x = 64881u128; // 0.99 · 2^16 = 64880.64, rounded to nearest
+    let d = (1 << 16) - x;
+    let m = (d * 128) >> 4;
+    let mut s = vec![d, m, (1 << 16) - m];
+    for _ in 0..4 {
+        let b = *s.last().unwrap();
+        s.push((b * b) >> 16);
+    }
+    let a = (1.063 / (2.0 * std::f64::consts::PI) * 65536.0).round() as u128;
+    let out = (s[6] * a * 128) >> 16;
+    s.push(out);
+    let digits = [5, 6, 5, 5, 5, 5, 5, 6]; // UQ1.16: 17 bits, UQ7.16 and UQ8.16: 23 and 24
+    let want: Vec<String> = s
+        .iter()
+        .zip(digits)
+        .map(|(b, w)| format!("0x{b:0w$x}"))
+        .collect();
+    let got: Vec<&str> = stages.iter().map(|s| s["bits"].as_str().unwrap()).collect();
+    assert_eq!(got, want);
+    assert_eq!(v["lobe"]["bits"], want[6]);
+    assert_eq!(v["out"]["bits"], want[7]);
+    assert_eq!(v["out"]["value"].as_f64().unwrap(), out as f64 / 65536.0);
 }
 
 #[test]

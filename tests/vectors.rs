@@ -1,7 +1,10 @@
-//! `glint vectors`, `glint verify` and `glint check` through the binary. Expected values come
+//! `glint vectors`, `glint verify` and `glint check` through the binary, and the hex line
+//! writer at every width. Expected values come
 //! from the definitions in docs/datapath.md written out here with plain integers, from the
 //! `sha2` crate, or from the file itself (round trips), never from the code under test.
 
+use glint::vectors::hex::{write_hex_lines, Column};
+use proptest::prelude::*;
 use sha2::{Digest, Sha256};
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
@@ -471,4 +474,89 @@ fn check_fails_on_a_tampered_copy() {
         so.contains("regenerated SHA-256") && so.contains("q8.hex line"),
         "{so}"
     );
+}
+
+#[test]
+fn verify_refuses_a_manifest_without_a_usable_field_list() {
+    let t = tempfile::tempdir().unwrap();
+    let (golden, lines) = golden_and_dut(t.path(), "3000");
+    let text = std::fs::read_to_string(&golden).unwrap();
+    let m: serde_json::Value = serde_json::from_str(&text).unwrap();
+    let fields = m["fields"].as_array().unwrap();
+    let without = |name: &str| {
+        let mut m = m.clone();
+        m["fields"] = fields
+            .iter()
+            .filter(|f| f["name"] != name)
+            .cloned()
+            .collect();
+        m
+    };
+    let mut renamed = m.clone();
+    renamed["fields"][0]["name"] = "why".into();
+    let cases = [
+        (without("out"), "field lobe starts at bit"),
+        (without("x"), "there is no field x"),
+        (renamed, "unknown vector field 'why'"),
+    ];
+    for (i, (bad, want)) in cases.iter().enumerate() {
+        let path = t.path().join(format!("g/bad{i}.json"));
+        std::fs::write(&path, serde_json::to_string(bad).unwrap()).unwrap();
+        let (code, so, se) = verify(&path, &lines, t.path(), &[]);
+        assert_eq!(code, 2, "case {i}: {so}{se}");
+        assert_eq!(se.lines().count(), 1, "case {i}: {se}");
+        assert!(
+            se.contains(want) && !se.contains("panicked"),
+            "case {i}: {se}"
+        );
+    }
+}
+
+/// The expected line: the values' bits MSB first (LSB of the last value at the end), left
+/// padded with zero bits to whole digits, as hex digits.
+fn packed_hex(values: &[(u64, u32)]) -> String {
+    let mut bits: Vec<u8> = Vec::new(); // MSB first
+    for &(v, w) in values {
+        bits.extend((0..w).rev().map(|k| ((v >> k) & 1) as u8));
+    }
+    while !bits.len().is_multiple_of(4) {
+        bits.insert(0, 0);
+    }
+    bits.chunks(4)
+        .map(|c| {
+            let d = c.iter().fold(0u32, |a, &b| 2 * a + b as u32);
+            std::char::from_digit(d, 16).unwrap()
+        })
+        .collect()
+}
+
+proptest! {
+    /// Lines of any total width (the u64, u128 and digit-stream paths) are the columns'
+    /// bits packed MSB first, zero-padded to whole lowercase hex digits; values are masked
+    /// to their width.
+    #[test]
+    fn hex_lines_of_any_width(
+        widths in prop::collection::vec(1u32..=64, 1..8),
+        rows in 0usize..20,
+        seed in any::<u64>(),
+    ) {
+        let mut s = seed | 1;
+        let mut next = || {
+            s ^= s << 13;
+            s ^= s >> 7;
+            s ^= s << 17;
+            s
+        };
+        let cols: Vec<Vec<u64>> = widths.iter().map(|_| (0..rows).map(|_| next()).collect()).collect();
+        let c: Vec<Column> = cols.iter().zip(&widths).map(|(v, &w)| Column::new(v, w)).collect();
+        let mut buf = b"head\n".to_vec();
+        write_hex_lines(&c, &mut buf);
+        let mut want = String::from("head\n");
+        for i in 0..rows {
+            let vals: Vec<(u64, u32)> = cols.iter().zip(&widths).map(|(v, &w)| (v[i], w)).collect();
+            want += &packed_hex(&vals);
+            want.push('\n');
+        }
+        prop_assert_eq!(String::from_utf8(buf).unwrap(), want);
+    }
 }

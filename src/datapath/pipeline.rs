@@ -459,9 +459,14 @@ impl Pipeline {
     ///
     /// ```
     /// use glint::datapath::{Config, Pipeline};
-    /// let p = Pipeline::new(&Config::preset("q8").unwrap()).unwrap();
-    /// let t = p.eval(200, 300, None).unwrap();
-    /// assert_eq!(p.eval_raw(200, 300, 0), (t.lobe, t.out));
+    /// let mut c = Config::preset("q8").unwrap();
+    /// c.coef_mul = None;
+    /// let p = Pipeline::new(&c).unwrap();
+    /// // x = 255/256, n = 16: d = 1, m = 16·1/16 = 1 LSB, b = 255; trunc squarings
+    /// // 255² >> 8 = 254, 254² >> 8 = 252, 252² >> 8 = 248, 248² >> 8 = 240
+    /// assert_eq!(p.eval_raw(255, 16, 0), (240, 240));
+    /// let t = p.eval(255, 16, None).unwrap();
+    /// assert_eq!((t.lobe, t.out), (240, 240));
     /// ```
     pub fn eval_raw(&self, x: u64, n: u32, nl: u64) -> (u128, u128) {
         self.run(x, n, nl, |_, _, _| {})

@@ -21,10 +21,14 @@ const PEAK_EIGHTHS: u64 = 6;
 ///
 /// ```
 /// use glint::vectors::SplitMix64;
-/// let mut a = SplitMix64::new(7);
-/// let mut b = SplitMix64::new(7);
-/// assert_eq!(a.next_u64(), b.next_u64());
-/// assert!(a.below(10) < 10);
+/// // the published reference outputs of SplitMix64 for seed 1234567
+/// let mut g = SplitMix64::new(1234567);
+/// let want = [6457827717110365317, 3203168211198807973, 9817491932198370423];
+/// assert_eq!([g.next_u64(), g.next_u64(), g.next_u64()], want);
+/// // below: the high 64 bits of next · bound
+/// let mut g = SplitMix64::new(1234567);
+/// assert_eq!(g.below(10), ((6457827717110365317u128 * 10) >> 64) as u64);
+/// assert_eq!(g.below(1 << 40), 3203168211198807973 >> 24);
 /// ```
 #[derive(Debug, Clone)]
 pub struct SplitMix64(u64);
