@@ -3,9 +3,9 @@
 //! `⌈W/4⌉` lowercase hex digits (zero-padded on the left) and `\n` — the format `$readmemh`
 //! reads.
 //!
-//! [`write_hex_lines`] formats whole columns (the fast path of `glint vectors`: one `u64` or
-//! `u128` word per line up to 128 bits, a digit stream beyond); [`push_hex_line`] appends one
-//! line; [`hex_field`] reads a field back out of a line.
+//! [`write_hex_lines`] formats whole columns (every readmemh file `glint vectors` writes: one
+//! `u64` or `u128` word per line up to 128 bits, a digit stream beyond); [`hex_field`] reads
+//! a field back out of a line.
 //!
 //! ```
 //! use glint::vectors::hex::{write_hex_lines, Column};
@@ -130,22 +130,6 @@ fn stream_digits(values: impl Iterator<Item = (u64, u32)>, total: u32, dst: &mut
         }
         acc &= (1u128 << nb) - 1;
     }
-}
-
-/// Append one packed hex line (and `\n`): the values, MSB-first, each `width` bits wide
-/// (1..=64, masked to it), zero-padded on the left to whole hex digits.
-///
-/// ```
-/// let mut s = Vec::new();
-/// glint::vectors::hex::push_hex_line(&mut s, &[(0x1, 1), (0x7ff, 11), (0x5, 4)]);
-/// assert_eq!(s, b"fff5\n");
-/// ```
-pub fn push_hex_line(buf: &mut Vec<u8>, values: &[(u64, u32)]) {
-    let total: u32 = values.iter().map(|v| v.1).sum();
-    let start = buf.len();
-    buf.resize(start + total.div_ceil(4) as usize, 0);
-    stream_digits(values.iter().copied(), total, &mut buf[start..]);
-    buf.push(b'\n');
 }
 
 /// The value of the bits `lsb .. lsb + width` (width 1..=64) of a packed hex word, or `None`

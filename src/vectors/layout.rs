@@ -2,8 +2,7 @@
 
 use crate::datapath::{Pipeline, StageKind};
 use crate::error::{Error, Result};
-use serde::de::{self, Deserializer};
-use serde::{Deserialize, Serialize, Serializer};
+use serde::{Deserialize, Serialize};
 use std::fmt;
 use std::str::FromStr;
 
@@ -71,17 +70,7 @@ impl FromStr for FieldKind {
     }
 }
 
-impl Serialize for FieldKind {
-    fn serialize<S: Serializer>(&self, s: S) -> std::result::Result<S::Ok, S::Error> {
-        s.collect_str(self)
-    }
-}
-
-impl<'de> Deserialize<'de> for FieldKind {
-    fn deserialize<D: Deserializer<'de>>(d: D) -> std::result::Result<FieldKind, D::Error> {
-        String::deserialize(d)?.parse().map_err(de::Error::custom)
-    }
-}
+serde_as_text!(FieldKind);
 
 /// One field of a vector: what it holds, the bit position of its LSB in the packed line, and
 /// its width in bits.

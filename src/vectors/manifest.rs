@@ -5,8 +5,7 @@ use super::layout::{Field, FieldKind, Layout, VecFormat};
 use super::Spec;
 use crate::datapath::{CoefForm, Config, HardClass, Pipeline, StageKind};
 use crate::error::{Error, Result};
-use serde::de::{self, Deserializer};
-use serde::{Deserialize, Serialize, Serializer};
+use serde::{Deserialize, Serialize};
 use sha2::{Digest, Sha256};
 use std::collections::BTreeMap;
 use std::fmt;
@@ -71,17 +70,7 @@ impl FromStr for CoverageClass {
     }
 }
 
-impl Serialize for CoverageClass {
-    fn serialize<S: Serializer>(&self, s: S) -> std::result::Result<S::Ok, S::Error> {
-        s.collect_str(self)
-    }
-}
-
-impl<'de> Deserialize<'de> for CoverageClass {
-    fn deserialize<D: Deserializer<'de>>(d: D) -> std::result::Result<CoverageClass, D::Error> {
-        String::deserialize(d)?.parse().map_err(de::Error::custom)
-    }
-}
+serde_as_text!(CoverageClass);
 
 /// The number of vectors of one coverage class.
 #[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]

@@ -11,6 +11,28 @@
 //! Outputs come from [`crate::kernel::Kernel::eval`] (taps from [`Pipeline::eval`]); chunks
 //! are generated and formatted in parallel and written in order.
 
+/// Serialize a type as its `Display` text and deserialize it with its `FromStr` (whose
+/// error is a message), for the names manifests spell out.
+macro_rules! serde_as_text {
+    ($t:ty) => {
+        impl serde::Serialize for $t {
+            fn serialize<S: serde::Serializer>(
+                &self,
+                s: S,
+            ) -> std::result::Result<S::Ok, S::Error> {
+                s.collect_str(self)
+            }
+        }
+
+        impl<'de> serde::Deserialize<'de> for $t {
+            fn deserialize<D: serde::Deserializer<'de>>(d: D) -> std::result::Result<$t, D::Error> {
+                let s = String::deserialize(d)?;
+                s.parse().map_err(serde::de::Error::custom)
+            }
+        }
+    };
+}
+
 mod check;
 mod gen;
 pub mod hex;
