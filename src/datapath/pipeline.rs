@@ -3,7 +3,8 @@
 
 use super::coef::{self, Coefficient, N_MAX, N_MIN};
 use super::config::Config;
-use super::stage;
+use super::hard::{self, HardCase};
+use super::{bound, energy, stage};
 use crate::error::{Error, Result};
 use crate::format::{Format, Overflow, Round};
 use serde::Serialize;
@@ -102,6 +103,27 @@ pub enum StageKind {
 }
 
 impl StageKind {
+    /// Every stage, in pipeline order.
+    pub const ALL: [StageKind; 9] = [
+        StageKind::Sub,
+        StageKind::Mul,
+        StageKind::Clamp,
+        StageKind::Sq1,
+        StageKind::Sq2,
+        StageKind::Sq3,
+        StageKind::Sq4,
+        StageKind::Nl,
+        StageKind::Coef,
+    ];
+
+    /// The four squarings, in order (one per entry of [`Pipeline::sq`]).
+    pub const SQUARES: [StageKind; 4] = [
+        StageKind::Sq1,
+        StageKind::Sq2,
+        StageKind::Sq3,
+        StageKind::Sq4,
+    ];
+
     /// The tap name.
     ///
     /// ```
@@ -218,8 +240,38 @@ pub struct Pipeline {
 impl Pipeline {
     /// Build a pipeline. Fails with a one-line error naming the field if the config cannot
     /// be built (e.g. a coefficient that does not fit its format).
+    ///
+    /// The lobe chain (every stage before the coefficient multiply) is built first, on its
+    /// own: the `safe` coefficient is derived from its outputs, and the coefficient stage
+    /// completes the pipeline.
     pub fn new(config: &Config) -> Result<Pipeline> {
         let cfg = config.normalized();
+        let chain = Pipeline::lobe_chain(&cfg);
+        let coef = match cfg.coef_mul {
+            None => None,
+            Some(cm) => {
+                let coef = coef::build(&chain, &cfg)?;
+                let pre_frac = chain.out_format().frac;
+                Some(CoefStage {
+                    pre_frac,
+                    out: Format::unsigned(cm.int, cm.frac),
+                    round: cm.round,
+                    overflow: cm.overflow,
+                    rq: Requant::new(pre_frac + coef.format.frac, cm.frac, cm.round),
+                    coef,
+                })
+            }
+        };
+        Ok(Pipeline {
+            config: cfg,
+            coef,
+            ..chain
+        })
+    }
+
+    /// The lobe chain of a normalized config: `sub` … `sq4` and the N·L multiply, without
+    /// the coefficient multiply (the pipeline of the same config without `coef_mul`).
+    fn lobe_chain(cfg: &Config) -> Pipeline {
         let f_in = cfg.input.frac;
         let f_mul = cfg.mul.frac;
         let mul = Requant::new(f_in + 4, f_mul, cfg.mul.round);
@@ -235,32 +287,18 @@ impl Pipeline {
             round: s.round,
             rq: Requant::new(prev + s.input_frac, s.frac, s.round),
         });
-        if let Some(s) = &nl {
-            prev = s.frac;
-        }
-        let coef = match cfg.coef_mul {
-            None => None,
-            Some(cm) => {
-                let coef = coef::build(&cfg)?;
-                Some(CoefStage {
-                    pre_frac: prev,
-                    out: Format::unsigned(cm.int, cm.frac),
-                    round: cm.round,
-                    overflow: cm.overflow,
-                    rq: Requant::new(prev + coef.format.frac, cm.frac, cm.round),
-                    coef,
-                })
-            }
-        };
-        Ok(Pipeline {
-            config: cfg,
+        Pipeline {
+            config: Config {
+                coef_mul: None,
+                ..cfg.clone()
+            },
             f_in,
             mul,
             f_mul,
             sq,
             nl,
-            coef,
-        })
+            coef: None,
+        }
     }
 
     /// The normalized config this pipeline was built from.
@@ -311,7 +349,7 @@ impl Pipeline {
                 round: None,
             },
         ];
-        for (k, r) in [Sq1, Sq2, Sq3, Sq4].into_iter().zip(self.sq) {
+        for (k, r) in StageKind::SQUARES.into_iter().zip(self.sq) {
             v.push(StageInfo {
                 kind: k,
                 format: Format::unsigned(1, r.to),
@@ -333,6 +371,37 @@ impl Pipeline {
             });
         }
         v
+    }
+
+    /// The stage before `kind` in this pipeline (the input of `kind`), or `None` for `sub`
+    /// and for a stage the pipeline does not have.
+    pub(crate) fn stage_before(&self, kind: StageKind) -> Option<StageInfo> {
+        let stages = self.stages();
+        let k = stages.iter().position(|s| s.kind == kind)?;
+        k.checked_sub(1).map(|i| stages[i])
+    }
+
+    /// The resolved rounding of stage `kind`: `None` for the exact stages `sub` and `clamp`
+    /// and for a stage the pipeline does not have.
+    ///
+    /// ```
+    /// use glint::datapath::{Config, Pipeline, StageKind};
+    /// let p = Pipeline::new(&Config::preset("q16").unwrap()).unwrap();
+    /// // sq2 squares a UQ1.16 value (32 fraction bits) back to 16: it drops 16 bits
+    /// assert_eq!(p.requant(StageKind::Sq2).unwrap().s, 16);
+    /// assert!(p.requant(StageKind::Clamp).is_none() && p.requant(StageKind::Nl).is_none());
+    /// ```
+    pub fn requant(&self, kind: StageKind) -> Option<Requant> {
+        match kind {
+            StageKind::Sub | StageKind::Clamp => None,
+            StageKind::Mul => Some(self.mul),
+            StageKind::Sq1 => Some(self.sq[0]),
+            StageKind::Sq2 => Some(self.sq[1]),
+            StageKind::Sq3 => Some(self.sq[2]),
+            StageKind::Sq4 => Some(self.sq[3]),
+            StageKind::Nl => self.nl.map(|s| s.rq),
+            StageKind::Coef => self.coef.as_ref().map(|c| c.rq),
+        }
     }
 
     /// Check one sample's inputs: x ≤ 1.0, n in 16..=1024, N·L given (≤ 1.0) exactly when the
@@ -390,9 +459,14 @@ impl Pipeline {
     ///
     /// ```
     /// use glint::datapath::{Config, Pipeline};
-    /// let p = Pipeline::new(&Config::preset("q8").unwrap()).unwrap();
-    /// let t = p.eval(200, 300, None).unwrap();
-    /// assert_eq!(p.eval_raw(200, 300, 0), (t.lobe, t.out));
+    /// let mut c = Config::preset("q8").unwrap();
+    /// c.coef_mul = None;
+    /// let p = Pipeline::new(&c).unwrap();
+    /// // x = 255/256, n = 16: d = 1, m = 16·1/16 = 1 LSB, b = 255; trunc squarings
+    /// // 255² >> 8 = 254, 254² >> 8 = 252, 252² >> 8 = 248, 248² >> 8 = 240
+    /// assert_eq!(p.eval_raw(255, 16, 0), (240, 240));
+    /// let t = p.eval(255, 16, None).unwrap();
+    /// assert_eq!((t.lobe, t.out), (240, 240));
     /// ```
     pub fn eval_raw(&self, x: u64, n: u32, nl: u64) -> (u128, u128) {
         self.run(x, n, nl, |_, _, _| {})
@@ -414,13 +488,7 @@ impl Pipeline {
         let mut s = stage::clamp(m, self.f_mul);
         tap(StageKind::Clamp, s, Format::unsigned(1, self.f_mul));
         let mut f = self.f_mul;
-        let kinds = [
-            StageKind::Sq1,
-            StageKind::Sq2,
-            StageKind::Sq3,
-            StageKind::Sq4,
-        ];
-        for (k, r) in kinds.into_iter().zip(self.sq) {
+        for (k, r) in StageKind::SQUARES.into_iter().zip(self.sq) {
             s = stage::square(s, f, r.to, r.round);
             f = r.to;
             tap(k, s, Format::unsigned(1, f));
@@ -444,5 +512,59 @@ impl Pipeline {
             tap(StageKind::Coef, s, c.out);
         }
         (lobe, s)
+    }
+
+    /// The first input code whose lobe is not 0 (the lobe is non-decreasing in x because
+    /// every stage rounds monotonically, so every code below it has lobe 0 and output 0).
+    pub fn first_lit(&self, n: u32) -> u64 {
+        energy::first_lit(self, n)
+    }
+
+    /// The energy sums at exponent `n` over the input grid, N·L = 1.0: `(Σ h_k·w_k·out_k,
+    /// Σ_{lit} h_k·w_k)` with `h_k` the half-cells of code k (1 at x = 0 and x = 1, else 2),
+    /// `w_k` the raw [`energy_weight`](super::energy_weight) and `out_k` the raw output.
+    /// Only the lit codes (from [`Pipeline::first_lit`]) are evaluated.
+    pub fn energy_sums(&self, n: u32) -> (u128, u128) {
+        energy::energy_sums(self, n)
+    }
+
+    /// The hemispherical reflectance at n of the bit-accurate output over the input grid
+    /// (N·L = 1.0): `2π · Σ h_k/2 · 2^−F_in · w_k · out_k` (see [`Pipeline::energy_sums`]).
+    ///
+    /// ```
+    /// use glint::datapath::{Config, Pipeline};
+    /// let p = Pipeline::new(&Config::preset("q16").unwrap()).unwrap();
+    /// let r = p.albedo(100);
+    /// assert!(r > 0.95 && r < 1.1, "{r}");
+    /// ```
+    pub fn albedo(&self, n: u32) -> f64 {
+        energy::albedo_of_sum(self, self.energy_sums(n).0)
+    }
+
+    /// The analytic bound of the lobe's error (derivation in `bound.rs`):
+    /// `|lobe − cs_16(x_q, n)| ≤ bound` for every input.
+    ///
+    /// ```
+    /// use glint::datapath::{Config, Pipeline};
+    /// let p = Pipeline::new(&Config::preset("q16").unwrap()).unwrap();
+    /// // trunc everywhere: 16 + 8 + 4 + 2 + 1 LSBs of 2^-16
+    /// assert_eq!(p.lobe_error_bound(), 31.0 / 65536.0);
+    /// ```
+    pub fn lobe_error_bound(&self) -> f64 {
+        bound::lobe_error_bound(self)
+    }
+
+    /// The hard cases of this pipeline (deduplicated, in a fixed order; see `hard.rs`).
+    ///
+    /// ```
+    /// use glint::datapath::{Config, HardClass, Pipeline};
+    /// let p = Pipeline::new(&Config::preset("q12").unwrap()).unwrap();
+    /// let h = p.hard_cases();
+    /// assert!(h.iter().any(|c| c.x == 4096 && c.n == 1024));
+    /// // every n has its two clamp-edge codes
+    /// assert_eq!(h.iter().filter(|c| c.class == HardClass::ClampEdge).count(), 2 * 1009);
+    /// ```
+    pub fn hard_cases(&self) -> Vec<HardCase> {
+        hard::hard_cases(self)
     }
 }
