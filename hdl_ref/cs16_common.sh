@@ -5,8 +5,10 @@
 #          Verilog-ready values), CS16_PLUSARGS (array), CS16_HDL (this directory).
 
 CS16_HDL="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
-CS16_SOURCES=(cs16_fit.v cs16_round.v cs16_delay.v cs16_submul.v cs16_clamp.v cs16_square.v
-              cs16_mulround.v cs16_coef.v cs16_pipeline.v tb_cs16.v)
+# the synthesizable RTL (cs16_func.vh is included by the modules; pass -I "$CS16_HDL")
+CS16_RTL=(cs16_fit.v cs16_delay.v cs16_tree.v cs16_rpost.v cs16_square.v cs16_mulrnd.v
+          cs16_cgen.v cs16_pipeline.v)
+CS16_SOURCES=("${CS16_RTL[@]}" tb_cs16.v)
 
 cs16_usage() {
     cat >&2 <<USAGE
@@ -40,9 +42,9 @@ cs16_parse_args() {
                 if [ "$name" = COEF_ROM ] && [ -e "$val" ]; then
                     val="$(cd "$(dirname "$val")" && pwd)/$(basename "$val")"
                 fi
-                # the 128-bit coefficient constants: plain decimals and literals of any size
-                # become 128-bit literals (Verilator warns on width-mismatched overrides)
-                if [[ "$name" =~ ^COEF_[AB]$ ]]; then
+                # the 128-bit constants: plain decimals and literals of any size become
+                # 128-bit literals (Verilator warns on width-mismatched overrides)
+                if [[ "$name" =~ ^(COEF_[AB]|COMP_SQ[1-4])$ ]]; then
                     if [[ "$val" =~ ^[0-9]+$ ]]; then
                         val="128'd$val"
                     elif [[ "$val" =~ ^[0-9]*\'([bBoOdDhH][0-9a-fA-F_]+)$ ]]; then

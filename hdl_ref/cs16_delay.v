@@ -3,8 +3,8 @@
 `timescale 1ns/1ps
 `default_nettype none
 module cs16_delay #(
-    parameter W = 8,
-    parameter N = 1
+    parameter integer W = 8,
+    parameter integer N = 1
 ) (
     input  wire         clk,
     input  wire [W-1:0] d,

@@ -7,8 +7,8 @@
 `timescale 1ns/1ps
 `default_nettype none
 module cs16_fit #(
-    parameter W_IN  = 8,
-    parameter W_OUT = 8
+    parameter integer W_IN  = 8,
+    parameter integer W_OUT = 8
 ) (
     // Truncation discards the high input bits by design.
     /* verilator lint_off UNUSEDSIGNAL */

@@ -14,7 +14,7 @@ pargs=(-Ptb_cs16.MAX_COUNT="$CS16_COUNT" -Ptb_cs16.COUNT="$CS16_COUNT")
 for p in "${CS16_PARAMS[@]}"; do pargs+=("-Ptb_cs16.$p"); done
 
 src=(); for s in "${CS16_SOURCES[@]}"; do src+=("$CS16_HDL/$s"); done
-if ! iverilog -g2005 -Wall -s tb_cs16 -o "$work/tb.vvp" "${pargs[@]}" "${src[@]}" \
+if ! iverilog -g2005 -Wall -I "$CS16_HDL" -s tb_cs16 -o "$work/tb.vvp" "${pargs[@]}" "${src[@]}" \
         >"$work/build.log" 2>&1; then
     cat "$work/build.log" >&2
     echo "0 passed, 1 failed"

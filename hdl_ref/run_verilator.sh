@@ -29,12 +29,12 @@ for p in "${CS16_PARAMS[@]}"; do gargs+=("-G$p"); done
 src=(); for s in "${CS16_SOURCES[@]}"; do src+=("$CS16_HDL/$s"); done
 root="${CS16_BUILD_DIR:-${TMPDIR:-/tmp}/cs16_verilator}"
 mkdir -p "$root" || exit 2
-key="$( { verilator --version; printf '%s\n' "${gargs[@]}"; cat "${src[@]}"; } | sha1sum | cut -c1-16)"
+key="$( { verilator --version; printf '%s\n' "${gargs[@]}"; cat "${src[@]}" "$CS16_HDL/cs16_func.vh"; } | sha1sum | cut -c1-16)"
 bin="$root/$key/Vtb_cs16"
 
 if [ ! -x "$bin" ]; then
     tmp="$(mktemp -d "$root/build.XXXXXX")" || exit 2
-    if ! verilator --binary -Wall --top-module tb_cs16 \
+    if ! verilator --binary -Wall -I"$CS16_HDL" --top-module tb_cs16 \
             -j "${CS16_VERILATOR_JOBS:-$(nproc)}" -CFLAGS -O1 \
             --Mdir "$tmp/obj" -o Vtb_cs16 "${gargs[@]}" "${src[@]}" >"$tmp/build.log" 2>&1; then
         cat "$tmp/build.log" >&2

@@ -36,6 +36,14 @@ module tb_cs16;
     parameter         RND_SQ3   = 0;
     parameter         F_SQ4     = 16;
     parameter         RND_SQ4   = 0;
+    parameter         TRUNC_SQ1 = 0;
+    parameter         TRUNC_SQ2 = 0;
+    parameter         TRUNC_SQ3 = 0;
+    parameter         TRUNC_SQ4 = 0;
+    parameter [127:0] COMP_SQ1  = 128'd0;
+    parameter [127:0] COMP_SQ2  = 128'd0;
+    parameter [127:0] COMP_SQ3  = 128'd0;
+    parameter [127:0] COMP_SQ4  = 128'd0;
     parameter         HAS_NL    = 0;
     parameter         F_NLIN    = 16;
     parameter         F_NL      = 16;
@@ -47,10 +55,18 @@ module tb_cs16;
     parameter [127:0] COEF_A    = 128'd0;
     parameter [127:0] COEF_B    = 128'd0;
     parameter         COEF_ROM  = "coef_rom.hex";
+    parameter         COEF_IMPL = 0;
     parameter         F_OUT     = 16;
     parameter         I_OUT     = 8;
     parameter         RND_OUT   = 0;
     parameter         OVF_OUT   = 0;
+    parameter         PIPE_MUL  = 1;
+    parameter         PIPE_SQ   = 1;
+    parameter         PIPE_NL   = 1;
+    parameter         PIPE_COEF = 1;
+    parameter         ARITH     = 1;
+
+    `include "cs16_func.vh"
 
     // ---- vector file -----------------------------------------------------------------------
     parameter         VECTORS   = "vectors.hex";
@@ -67,7 +83,9 @@ module tb_cs16;
     localparam W_LOBE = F_SQ4 + 1;
     localparam W_OUT  = (HAS_COEF != 0) ? (I_OUT + F_OUT) :
                         (HAS_NL   != 0) ? (F_NL + 1) : (F_SQ4 + 1);
-    localparam LATENCY = 6 + ((HAS_NL != 0) ? 1 : 0) + ((HAS_COEF != 0) ? 1 : 0);
+    // the pipeline's latency (the same function sets cs16_pipeline.LATENCY); every output
+    // must arrive exactly this many cycles after its input
+    localparam LATENCY = cs16_latency(PIPE_MUL, PIPE_SQ, HAS_NL, PIPE_NL, HAS_COEF, PIPE_COEF);
 
     parameter OUT_LSB  = 0;
     parameter LOBE_LSB = OUT_LSB + W_OUT;
@@ -104,16 +122,24 @@ module tb_cs16;
         .F_IN(F_IN), .F_MUL(F_MUL), .RND_MUL(RND_MUL),
         .F_SQ1(F_SQ1), .RND_SQ1(RND_SQ1), .F_SQ2(F_SQ2), .RND_SQ2(RND_SQ2),
         .F_SQ3(F_SQ3), .RND_SQ3(RND_SQ3), .F_SQ4(F_SQ4), .RND_SQ4(RND_SQ4),
+        .TRUNC_SQ1(TRUNC_SQ1), .TRUNC_SQ2(TRUNC_SQ2), .TRUNC_SQ3(TRUNC_SQ3),
+        .TRUNC_SQ4(TRUNC_SQ4), .COMP_SQ1(COMP_SQ1), .COMP_SQ2(COMP_SQ2), .COMP_SQ3(COMP_SQ3),
+        .COMP_SQ4(COMP_SQ4),
         .HAS_NL(HAS_NL), .F_NLIN(F_NLIN), .F_NL(F_NL), .RND_NL(RND_NL),
         .HAS_COEF(HAS_COEF), .C_FRAC(C_FRAC), .C_INT(C_INT), .COEF_KIND(COEF_KIND),
-        .COEF_A(COEF_A), .COEF_B(COEF_B), .COEF_ROM(COEF_ROM),
-        .F_OUT(F_OUT), .I_OUT(I_OUT), .RND_OUT(RND_OUT), .OVF_OUT(OVF_OUT)
+        .COEF_A(COEF_A), .COEF_B(COEF_B), .COEF_ROM(COEF_ROM), .COEF_IMPL(COEF_IMPL),
+        .F_OUT(F_OUT), .I_OUT(I_OUT), .RND_OUT(RND_OUT), .OVF_OUT(OVF_OUT),
+        .PIPE_MUL(PIPE_MUL), .PIPE_SQ(PIPE_SQ), .PIPE_NL(PIPE_NL), .PIPE_COEF(PIPE_COEF),
+        .ARITH(ARITH)
     ) dut (
         .clk(clk), .rst(rst), .in_valid(in_valid), .x(x_in), .n(n_in), .nl(nl_in),
         .out_valid(out_valid), .lobe(lobe), .out(out));
 
     // ---- vectors ---------------------------------------------------------------------------
     reg [HEX_W-1:0] mem [0:MAX_COUNT-1];
+    integer         sent_at [0:MAX_COUNT-1];   // tcyc when vector i was presented
+    integer         tcyc = 0;                  // cycle counter (nonblocking: no races)
+    always @(posedge clk) tcyc <= tcyc + 1;
     reg [8*1024-1:0] vec_file;
     integer count, seed, idle_pct;
     integer i, fd, ch, bad, lines, in_line, in_comment, prev_slash;
@@ -259,6 +285,7 @@ module tb_cs16;
                 x_in  <= f_x(mem[sent]);
                 n_in  <= f_n(mem[sent]);
                 nl_in <= f_nl(mem[sent]);
+                sent_at[sent] = tcyc;
                 sent  <= sent + 1;
             end
         end else begin
@@ -278,7 +305,14 @@ module tb_cs16;
             end else begin
                 e_lobe = f_lobe(mem[received]);
                 e_out  = f_out(mem[received]);
-                if ((^e_lobe) === 1'bx || (^e_out) === 1'bx || lobe !== e_lobe || out !== e_out) begin
+                // presented at sent_at, registered at the next edge, out_valid after LATENCY
+                // more edges, seen here one edge later
+                if (tcyc - sent_at[received] != LATENCY + 1) begin
+                    failed = failed + 1;
+                    if (failed <= 10)
+                        $display("MISMATCH: vector %0d came out %0d cycles after its input, LATENCY is %0d",
+                                 received, tcyc - sent_at[received] - 1, LATENCY);
+                end else if ((^e_lobe) === 1'bx || (^e_out) === 1'bx || lobe !== e_lobe || out !== e_out) begin
                     failed = failed + 1;
                     if (failed <= 10)
                         $display("MISMATCH: vector %0d x=%h n=%0d nl=%h: lobe=%h exp %h, out=%h exp %h",
