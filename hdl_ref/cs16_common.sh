@@ -25,6 +25,31 @@ USAGE
     exit 2
 }
 
+# cs16_param_value NAME VALUE: the value as a Verilog literal. COEF_A/COEF_B/COMP_SQ1..4
+# (plain decimals or sized literals) become 128-bit literals (Verilator warns on
+# width-mismatched overrides); numbers and literals pass; anything else (COEF_ROM) is quoted,
+# an existing COEF_ROM path made absolute.
+cs16_param_value() {
+    local name="$1" val="$2"
+    if [ "$name" = COEF_ROM ] && [ -e "$val" ]; then
+        val="$(cd "$(dirname "$val")" && pwd)/$(basename "$val")"
+    fi
+    if [[ "$name" =~ ^(COEF_[AB]|COMP_SQ[1-4])$ ]]; then
+        if [[ "$val" =~ ^[0-9]+$ ]]; then
+            val="128'd$val"
+        elif [[ "$val" =~ ^[0-9]*\'([bBoOdDhH][0-9a-fA-F_]+)$ ]]; then
+            val="128'${BASH_REMATCH[1]}"
+        fi
+    fi
+    if [[ "$val" =~ ^-?[0-9]+$ ]] || [[ "$val" =~ ^[0-9]*\'[sS]?[bBoOdDhH][0-9a-fA-F_]+$ ]] \
+       || [[ "$val" =~ ^\".*\"$ ]]; then
+        :
+    else
+        val="\"$val\""
+    fi
+    printf '%s' "$val"
+}
+
 cs16_parse_args() {
     [ $# -ge 2 ] || cs16_usage
     CS16_VECTORS="$1"; CS16_COUNT="$2"; shift 2
@@ -38,25 +63,7 @@ cs16_parse_args() {
         case "$a" in
             +*) CS16_PLUSARGS+=("$a") ;;
             [A-Za-z_]*=*)
-                name="${a%%=*}"; val="${a#*=}"
-                if [ "$name" = COEF_ROM ] && [ -e "$val" ]; then
-                    val="$(cd "$(dirname "$val")" && pwd)/$(basename "$val")"
-                fi
-                # the 128-bit constants: plain decimals and literals of any size become
-                # 128-bit literals (Verilator warns on width-mismatched overrides)
-                if [[ "$name" =~ ^(COEF_[AB]|COMP_SQ[1-4])$ ]]; then
-                    if [[ "$val" =~ ^[0-9]+$ ]]; then
-                        val="128'd$val"
-                    elif [[ "$val" =~ ^[0-9]*\'([bBoOdDhH][0-9a-fA-F_]+)$ ]]; then
-                        val="128'${BASH_REMATCH[1]}"
-                    fi
-                fi
-                if [[ "$val" =~ ^-?[0-9]+$ ]] || [[ "$val" =~ ^[0-9]*\'[sS]?[bBoOdDhH][0-9a-fA-F_]+$ ]] \
-                   || [[ "$val" =~ ^\".*\"$ ]]; then
-                    :
-                else
-                    val="\"$val\""
-                fi
+                name="${a%%=*}"; val="$(cs16_param_value "${a%%=*}" "${a#*=}")"
                 CS16_PARAMS+=("$name=$val") ;;
             *) echo "error: unexpected argument '$a'" >&2; cs16_usage ;;
         esac
