@@ -1,13 +1,49 @@
 //! Co-simulation: golden vectors from `glint vectors` through the hand-written RTL in
 //! `hdl_ref/` under Icarus Verilog (100 000 vectors per config) and Verilator (1 000 000 per
-//! config), with the testbench parameters taken from the manifest alone. Skipped with an
-//! install hint when a simulator is missing, unless the environment variable `CI` is set.
+//! config and pipelining setting), with the testbench parameters taken from the manifest plus
+//! one of the pipelining settings below; and the truncated-squarer self-test
+//! (`hdl_ref/tb_tsquare.v`). Skipped with an install hint when a simulator is missing, unless
+//! the environment variable `CI` is set (then a missing simulator is a failure).
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
 const ICARUS_COUNT: u64 = 100_000;
 const VERILATOR_COUNT: u64 = 1_000_000;
+
+/// Pipelining settings added to the manifest's parameters (hdl_ref/README.md): the defaults
+/// (the manifest alone), a register after every adder level and after the partial products
+/// with the coefficient from a ROM, behavioural products with uneven stage counts, and more
+/// stages than adder levels (the surplus delays the block outputs). Verilator runs every
+/// setting for every config; Icarus, being slower, one setting per config (rotating, so each
+/// setting is simulated by both).
+const SETTINGS: [(&str, &[&str]); 4] = [
+    ("default", &[]),
+    (
+        "full",
+        &[
+            "PIPE_MUL=6",
+            "PIPE_SQ=4",
+            "PIPE_NL=3",
+            "PIPE_COEF=6",
+            "COEF_IMPL=1",
+        ],
+    ),
+    (
+        "behavioural",
+        &[
+            "ARITH=0",
+            "PIPE_MUL=2",
+            "PIPE_SQ=3",
+            "PIPE_NL=1",
+            "PIPE_COEF=2",
+        ],
+    ),
+    (
+        "deep",
+        &["PIPE_MUL=8", "PIPE_SQ=6", "PIPE_NL=4", "PIPE_COEF=8"],
+    ),
+];
 
 fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
@@ -124,7 +160,7 @@ fn tail(s: &str) -> String {
     l[l.len().saturating_sub(15)..].join("\n")
 }
 
-fn cosim_one(config: &str, tmp: &Path) -> Vec<String> {
+fn cosim_one(index: usize, config: &str, tmp: &Path) -> Vec<String> {
     let mut log = Vec::new();
     for (script, count, seed) in [
         ("run_iverilog.sh", ICARUS_COUNT, 11),
@@ -135,18 +171,27 @@ fn cosim_one(config: &str, tmp: &Path) -> Vec<String> {
         let (mpath, m) = manifest(&dir);
         assert_eq!(m["count"].as_u64(), Some(count));
         let data = dir.join(m["data"]["file"].as_str().unwrap());
-        let t = std::time::Instant::now();
-        let (ok, passed, failed, text) = run_tb(script, &data, count, &params(&dir, &m), seed);
-        assert!(
-            ok && passed == count && failed == 0,
-            "{config} ({}) under {script}: {passed} passed, {failed} failed of {count}\n{}",
-            mpath.display(),
-            tail(&text)
-        );
-        log.push(format!(
-            "{config}: {script} {passed} passed, 0 failed in {:.1} s",
-            t.elapsed().as_secs_f64()
-        ));
+        let settings: Vec<_> = if script == "run_iverilog.sh" {
+            vec![SETTINGS[index % SETTINGS.len()]]
+        } else {
+            SETTINGS.to_vec()
+        };
+        for (name, extra) in settings {
+            let mut p = params(&dir, &m);
+            p.extend(extra.iter().map(|s| s.to_string()));
+            let t = std::time::Instant::now();
+            let (ok, passed, failed, text) = run_tb(script, &data, count, &p, seed);
+            assert!(
+                ok && passed == count && failed == 0,
+                "{config} ({}) under {script}, setting {name}: {passed} passed, {failed} failed of {count}\n{}",
+                mpath.display(),
+                tail(&text)
+            );
+            log.push(format!(
+                "{config}: {script} [{name}] {passed} passed, 0 failed in {:.1} s",
+                t.elapsed().as_secs_f64()
+            ));
+        }
     }
     log
 }
@@ -173,7 +218,7 @@ fn five_configs_match_the_rtl_under_icarus_and_verilator() {
             s.spawn(|| loop {
                 let i = next.fetch_add(1, std::sync::atomic::Ordering::SeqCst);
                 let Some(c) = configs.get(i) else { break };
-                let l = cosim_one(c, &tmp.path().join(i.to_string()));
+                let l = cosim_one(i, c, &tmp.path().join(i.to_string()));
                 logs.lock().unwrap().extend(l);
             });
         }
@@ -182,7 +227,32 @@ fn five_configs_match_the_rtl_under_icarus_and_verilator() {
     for l in &logs {
         eprintln!("{l}");
     }
-    assert_eq!(logs.len(), 2 * configs.len());
+    assert_eq!(logs.len(), (1 + SETTINGS.len()) * configs.len());
+}
+
+#[test]
+fn truncated_squarers_match_the_definition() {
+    if !simulators_present() {
+        return;
+    }
+    let o = Command::new(root().join("hdl_ref").join("run_tsquare.sh"))
+        .arg("verilator")
+        .env("CS16_VERILATOR_JOBS", "1")
+        .output()
+        .unwrap();
+    let text = String::from_utf8_lossy(&o.stdout).to_string() + &String::from_utf8_lossy(&o.stderr);
+    let summary = text
+        .lines()
+        .rev()
+        .find(|l| l.ends_with(" failed"))
+        .unwrap_or("")
+        .to_string();
+    assert!(
+        o.status.success() && summary.ends_with(" passed, 0 failed") && !summary.starts_with("0 "),
+        "tb_tsquare under Verilator: {summary}\n{}",
+        tail(&text)
+    );
+    eprintln!("tb_tsquare: {summary}");
 }
 
 #[test]
