@@ -24,8 +24,6 @@ module cs16_tree #(
     input  wire [H*W-1:0] bits,
     output wire [W-1:0]   sum
 );
-    `include "cs16_func.vh"
-
     // lowest column any of rows f .. f+s-1 can occupy (W if none)
     function integer grp_lsb;
         input integer f;
@@ -57,7 +55,17 @@ module cs16_tree #(
         end
     endfunction
 
-    localparam D  = cs16_clog2(H);
+    function integer clog2;
+        input integer v;
+        integer r;
+        begin
+            r = 0;
+            while ((1 << r) < v) r = r + 1;
+            clog2 = r;
+        end
+    endfunction
+
+    localparam D  = clog2(H);
 
     // One wire per row and level (g_lvl[l].g_row[j].q: after level l's cut); separate wires
     // instead of one wide vector keep event-driven simulators fast.
