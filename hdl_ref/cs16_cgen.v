@@ -34,18 +34,18 @@ module cs16_cgen #(
     // canonical signed digits of A: dsign(k) = +1, -1 or 0
     function integer dsign;
         input integer k;
-        reg [W_C+1:0] x;
+        reg [W_C+1:0] xv;
         integer i, s;
         begin
-            x = {2'b00, A};
+            xv = {2'b00, A};
             s = 0;
             for (i = 0; i <= k; i = i + 1) begin
                 s = 0;
-                if (x[0]) begin
-                    if (x[1]) begin s = -1; x = x + 1'b1; end
-                    else      begin s =  1; x = x - 1'b1; end
+                if (xv[0]) begin
+                    if (xv[1]) begin s = -1; xv = xv + 1'b1; end
+                    else       begin s =  1; xv = xv - 1'b1; end
                 end
-                x = x >> 1;
+                xv = xv >> 1;
             end
             dsign = s;
         end
