@@ -302,12 +302,16 @@ fn real_ice40_run_of_q8() {
     }
     let out = tempfile::tempdir().unwrap();
     let o = out.path().to_str().unwrap();
+    // A pipelining other than the default, so that the latency below is the RTL's documented
+    // 1 + PIPE_MUL + 4·PIPE_SQ + HAS_COEF·PIPE_COEF (q8 has the coefficient, no N·L).
     let (code, stdout, err) = common::glint(&[
         "hw",
         "--config",
         "q8",
         "--target",
         "ice40-hx8k",
+        "--pipe",
+        "2,3,1,2",
         "--no-cache",
         "--out",
         o,
@@ -329,8 +333,8 @@ fn real_ice40_run_of_q8() {
     assert!(fmax > 5.0 && fmax < 500.0, "{fmax}");
     assert_eq!(r.lc_total, Some(7680));
     assert!(r.lc_used.unwrap() >= lut4.max(r.dff.unwrap()));
-    assert_eq!(r.latency_cycles, 7);
-    assert!((r.latency_ns.unwrap() - 7e3 / fmax).abs() < 1e-9);
+    assert_eq!(r.latency_cycles, 1 + 2 + 4 * 3 + 2);
+    assert!((r.latency_ns.unwrap() - 17e3 / fmax).abs() < 1e-9);
     assert_eq!(r.throughput_sps, Some(fmax * 1e6));
     assert!(r.params.keys().all(|k| !k.ends_with("_LSB")));
     // The figures are those of the kept logs.
@@ -436,6 +440,9 @@ fn second_run_comes_from_the_cache() {
     let rtl = tempfile::tempdir().unwrap();
     for e in std::fs::read_dir(hw::default_rtl_dir()).unwrap() {
         let e = e.unwrap();
+        if e.file_type().unwrap().is_dir() {
+            continue;
+        }
         std::fs::copy(e.path(), rtl.path().join(e.file_name())).unwrap();
     }
     let top = rtl.path().join("cs16_pipeline.v");

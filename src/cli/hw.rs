@@ -35,6 +35,10 @@ pub struct HwArgs {
     /// Do not read or write the cache.
     #[arg(long)]
     no_cache: bool,
+    /// Pipelining of the reference RTL: min (one register per block, latency 6–8 cycles), fast,
+    /// or stage counts MUL,SQ,NL,COEF.
+    #[arg(long, default_value = "fast")]
+    pipe: String,
     /// Output directory (hw.json, hw.md, logs/<config>-<target>/).
     #[arg(long)]
     out: PathBuf,
@@ -52,6 +56,7 @@ pub fn run(a: HwArgs) -> Result<i32> {
         .transpose()?;
     let family = sweep::expand(&base, widths.as_deref(), rounds.as_deref());
     let mut opts = Options::new(a.out.join("logs"));
+    opts.pipe = hw::Pipelining::parse(&a.pipe)?;
     if let Some(j) = a.jobs {
         if j == 0 {
             return Err(Error::Input("--jobs must be at least 1".into()));

@@ -10,9 +10,16 @@ use std::collections::BTreeMap;
 /// The top module of the RTL.
 pub const TOP: &str = "cs16_pipeline";
 
-/// The clock target handed to nextpnr (MHz). nextpnr reports the achieved Fmax whatever the
-/// target; `--timing-allow-fail` keeps a missed target from being an error.
-pub const FREQ_MHZ: u32 = 100;
+/// The clock target handed to nextpnr (MHz): the speed the reference RTL is meant to reach on
+/// each device (timing-driven placement works toward it). nextpnr reports the achieved Fmax
+/// whatever the target; `--timing-allow-fail` keeps a missed target from being an error.
+pub fn freq_mhz(target: Target) -> u32 {
+    match target {
+        Target::Ice40Hx8k => 100,
+        Target::Ecp5_25k => 150,
+        Target::Generic => 0,
+    }
+}
 
 /// The placer seed (fixed, so that a run is reproducible and cacheable).
 pub const SEED: u64 = 1;
@@ -114,13 +121,14 @@ pub fn yosys_script(
 /// The place-and-route command (without the program name), run in the run directory; `None`
 /// for a target without place and route.
 pub fn nextpnr_args(target: Target) -> Option<Vec<String>> {
+    let freq = freq_mhz(target).to_string();
     let common = |dev: &[&str]| {
         let mut a: Vec<String> = dev.iter().map(|s| s.to_string()).collect();
         for s in [
             "--json",
             NETLIST,
             "--freq",
-            &FREQ_MHZ.to_string(),
+            &freq,
             "--seed",
             &SEED.to_string(),
             "--timing-allow-fail",

@@ -92,6 +92,108 @@ pub struct Options {
     pub jobs: usize,
     /// Where each run's logs are kept: `<logs_dir>/<config>-<target>/{yosys,nextpnr}.log`.
     pub logs_dir: PathBuf,
+    /// The RTL's pipelining (register stages per block).
+    pub pipe: Pipelining,
+}
+
+/// The reference RTL's pipelining: register stages per block (`PIPE_MUL`, `PIPE_SQ` per
+/// squaring, `PIPE_NL`, `PIPE_COEF`; see `hdl_ref/README.md`). Each stage adds one cycle of
+/// latency; the RTL's latency is `1 + mul + 4·sq + HAS_NL·nl + HAS_COEF·coef`.
+///
+/// ```
+/// use glint::hw::Pipelining;
+/// assert_eq!(Pipelining::parse("min").unwrap(), Pipelining::MIN);
+/// assert_eq!(Pipelining::parse("2,3,1,2").unwrap().to_string(), "mul 2, sq 3, nl 1, coef 2");
+/// assert!(Pipelining::parse("0,1,1,1").is_err());
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Pipelining {
+    /// Stages of the n·d/16 multiply.
+    pub mul: u32,
+    /// Stages of each squaring.
+    pub sq: u32,
+    /// Stages of the N·L multiply.
+    pub nl: u32,
+    /// Stages of the coefficient multiply.
+    pub coef: u32,
+}
+
+impl Pipelining {
+    /// One register per block: the RTL's defaults, the shortest latency (`6 + HAS_NL +
+    /// HAS_COEF` cycles), the lowest clock.
+    pub const MIN: Pipelining = Pipelining {
+        mul: 1,
+        sq: 1,
+        nl: 1,
+        coef: 1,
+    };
+    /// The setting `glint hw` uses by default: deep enough that q16 passes 100 MHz on the
+    /// iCE40 HX8K and 150 MHz on the ECP5 (measured figures in BENCHMARKS.md).
+    pub const FAST: Pipelining = Pipelining {
+        mul: 6,
+        sq: 4,
+        nl: 6,
+        coef: 6,
+    };
+
+    /// `min`, `fast`, or four stage counts `MUL,SQ,NL,COEF` (each 1..=16).
+    pub fn parse(s: &str) -> Result<Pipelining> {
+        match s {
+            "min" => return Ok(Pipelining::MIN),
+            "fast" => return Ok(Pipelining::FAST),
+            _ => {}
+        }
+        let bad = || {
+            Error::Input(format!(
+                "pipelining '{s}' is not min, fast or four stage counts MUL,SQ,NL,COEF (each 1..=16)"
+            ))
+        };
+        let v: Vec<u32> = s
+            .split(',')
+            .map(|t| {
+                t.trim()
+                    .parse::<u32>()
+                    .ok()
+                    .filter(|v| (1..=16).contains(v))
+            })
+            .collect::<Option<Vec<u32>>>()
+            .ok_or_else(bad)?;
+        match v[..] {
+            [mul, sq, nl, coef] => Ok(Pipelining { mul, sq, nl, coef }),
+            _ => Err(bad()),
+        }
+    }
+
+    /// The RTL parameters.
+    pub fn params(&self) -> [(&'static str, u32); 4] {
+        [
+            ("PIPE_MUL", self.mul),
+            ("PIPE_SQ", self.sq),
+            ("PIPE_NL", self.nl),
+            ("PIPE_COEF", self.coef),
+        ]
+    }
+
+    /// The setting held in a run's parameters (the RTL's default 1 where one is absent).
+    pub fn of_params(p: &BTreeMap<String, String>) -> Pipelining {
+        let get = |k: &str| p.get(k).and_then(|v| v.parse().ok()).unwrap_or(1);
+        Pipelining {
+            mul: get("PIPE_MUL"),
+            sq: get("PIPE_SQ"),
+            nl: get("PIPE_NL"),
+            coef: get("PIPE_COEF"),
+        }
+    }
+}
+
+impl std::fmt::Display for Pipelining {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "mul {}, sq {}, nl {}, coef {}",
+            self.mul, self.sq, self.nl, self.coef
+        )
+    }
 }
 
 impl Options {
@@ -103,6 +205,7 @@ impl Options {
             cache_dir: default_cache_dir(),
             jobs: std::thread::available_parallelism().map_or(1, |n| n.get()),
             logs_dir: logs_dir.into(),
+            pipe: Pipelining::FAST,
         }
     }
 }
@@ -259,7 +362,8 @@ fn tool_version(tool: &flow::Tool) -> Result<(PathBuf, String)> {
     Ok((path, v))
 }
 
-/// The RTL sources of the top: every `cs16_*.v` of the directory (sorted), name → contents.
+/// The RTL sources of the top: every `cs16_*.v` and `cs16_*.vh` (included headers) of the
+/// directory (sorted), name → contents.
 fn rtl_sources(dir: &Path) -> Result<Vec<(String, Vec<u8>)>> {
     let rd = std::fs::read_dir(dir).map_err(|e| {
         Error::Invalid(format!(
@@ -271,7 +375,7 @@ fn rtl_sources(dir: &Path) -> Result<Vec<(String, Vec<u8>)>> {
     for e in rd {
         let e = e.map_err(|e| Error::io(dir, e))?;
         let name = e.file_name().to_string_lossy().into_owned();
-        if name.starts_with("cs16_") && name.ends_with(".v") {
+        if name.starts_with("cs16_") && (name.ends_with(".v") || name.ends_with(".vh")) {
             let bytes = std::fs::read(e.path()).map_err(|er| Error::io(e.path(), er))?;
             v.push((name, bytes));
         }
@@ -316,11 +420,20 @@ fn prepare(
     target: Target,
     sources: &[(String, Vec<u8>)],
     tools: &[(flow::Tool, PathBuf, String)],
+    pipe: Pipelining,
 ) -> Result<Job> {
     let p = Pipeline::new(cfg)?;
-    let params = dut_params(&p);
+    let mut params = dut_params(&p);
+    for (k, v) in pipe.params() {
+        params.insert(k.to_string(), v.to_string());
+    }
     let rom = coef_rom(&p);
-    let names: Vec<String> = sources.iter().map(|(n, _)| n.clone()).collect();
+    // headers are copied beside the sources and included by them, not read on their own
+    let names: Vec<String> = sources
+        .iter()
+        .map(|(n, _)| n.clone())
+        .filter(|n| n.ends_with(".v"))
+        .collect();
     let script = flow::yosys_script(target, &names, &params);
     let top = format!("{}.v", flow::TOP);
     let top_text = sources
@@ -387,7 +500,7 @@ pub fn run_family(family: &[Config], target: Target, opts: &Options) -> Result<V
     let sources = rtl_sources(&opts.rtl_dir)?;
     let jobs = family
         .iter()
-        .map(|c| prepare(c, target, &sources, &tools))
+        .map(|c| prepare(c, target, &sources, &tools, opts.pipe))
         .collect::<Result<Vec<_>>>()?;
     let mut seen = std::collections::HashSet::new();
     for j in &jobs {
@@ -735,9 +848,13 @@ pub fn to_markdown(target: Target, results: &[HwResult]) -> String {
     } else {
         s.push_str(&format!(
             "Yosys + nextpnr, seed {}, clock target {} MHz; Fmax post-route; throughput one \
-             sample per cycle.\n\n",
+             sample per cycle; pipelining {}.\n\n",
             flow::SEED,
-            flow::FREQ_MHZ
+            flow::freq_mhz(target),
+            results.first().map_or_else(
+                || "-".to_string(),
+                |r| Pipelining::of_params(&r.params).to_string()
+            )
         ));
         let rows: Vec<Vec<String>> = results
             .iter()

@@ -210,16 +210,19 @@ pub fn last_error(log: &str) -> Option<&str> {
         .map(|l| l.trim())
 }
 
-/// The latency (cycles) from the RTL's own documentation: the `LATENCY = a + B + …` line of
-/// the top module's header comment, whose terms are integers or parameter names, evaluated
-/// with `params`.
+/// The latency (cycles) from the RTL's own documentation: the `LATENCY = …` line of the top
+/// module's header comment, a sum of products whose factors are integers or parameter names
+/// (`1 + PIPE_MUL + 4*PIPE_SQ + HAS_NL*PIPE_NL`), evaluated with `params` and, for a parameter
+/// not given, its default from the module's own `parameter [integer] NAME = V` declaration.
 ///
 /// ```
 /// use std::collections::BTreeMap;
-/// let doc = "// LATENCY = 6 + HAS_NL + HAS_COEF clock cycles from (in_valid, x, n, nl) to\n";
+/// let rtl = "// LATENCY = 1 + PIPE_MUL + 4*PIPE_SQ + HAS_COEF*PIPE_COEF clock cycles from\n\
+///            module m #(parameter integer PIPE_MUL = 1, parameter integer PIPE_SQ = 1,\n\
+///            parameter integer PIPE_COEF = 1, parameter integer HAS_COEF = 0);\n";
 /// let p: BTreeMap<String, String> =
-///     [("HAS_NL", "0"), ("HAS_COEF", "1")].iter().map(|(k, v)| (k.to_string(), v.to_string())).collect();
-/// assert_eq!(glint::hw::parse::latency(doc, &p).unwrap(), 7);
+///     [("HAS_COEF", "1"), ("PIPE_SQ", "4")].iter().map(|(k, v)| (k.to_string(), v.to_string())).collect();
+/// assert_eq!(glint::hw::parse::latency(rtl, &p).unwrap(), 1 + 1 + 16 + 1);
 /// assert!(glint::hw::parse::latency("// no such line\n", &p).is_err());
 /// ```
 pub fn latency(rtl: &str, params: &BTreeMap<String, String>) -> Result<u32, String> {
@@ -232,33 +235,66 @@ pub fn latency(rtl: &str, params: &BTreeMap<String, String>) -> Result<u32, Stri
                 .strip_prefix("LATENCY =")
         })
         .ok_or("no '// LATENCY = …' line in the top module's header comment")?;
-    let mut sum = 0u32;
-    let mut rest = line.trim();
+    // the expression: factors joined by `+` / `*`; it ends at the first factor not followed
+    // by an operator (the prose after it)
+    let mut expr = String::new();
+    let mut rest = line.trim_start();
     loop {
         let end = rest
             .find(|c: char| !(c.is_ascii_alphanumeric() || c == '_'))
             .unwrap_or(rest.len());
-        let term = &rest[..end];
-        if term.is_empty() {
+        if end == 0 {
             return Err(format!(
                 "cannot read the latency expression '{}'",
                 line.trim()
             ));
         }
-        let v: u32 = if term.bytes().all(|b| b.is_ascii_digit()) {
-            term.parse().map_err(|_| format!("latency term '{term}'"))?
-        } else {
-            params
-                .get(term)
-                .and_then(|v| v.parse().ok())
-                .ok_or_else(|| format!("latency term '{term}' is not a numeric parameter"))?
-        };
-        sum += v;
+        expr.push_str(&rest[..end]);
         rest = rest[end..].trim_start();
-        match rest.strip_prefix('+') {
-            Some(r) => rest = r.trim_start(),
-            None => break,
+        match rest.chars().next() {
+            Some(op @ ('+' | '*')) => {
+                expr.push(op);
+                rest = rest[1..].trim_start();
+            }
+            _ => break,
         }
     }
-    Ok(sum)
+    let value = |name: &str| -> Result<u64, String> {
+        if name.bytes().all(|b| b.is_ascii_digit()) {
+            return name.parse().map_err(|_| format!("latency term '{name}'"));
+        }
+        params
+            .get(name)
+            .cloned()
+            .or_else(|| parameter_default(rtl, name))
+            .and_then(|v| v.trim().parse().ok())
+            .ok_or_else(|| format!("latency term '{name}' is not a numeric parameter"))
+    };
+    let mut sum = 0u64;
+    for term in expr.split('+') {
+        let mut prod = 1u64;
+        for factor in term.split('*') {
+            if factor.is_empty() {
+                return Err(format!(
+                    "cannot read the latency expression '{}'",
+                    line.trim()
+                ));
+            }
+            prod = prod.saturating_mul(value(factor)?);
+        }
+        sum = sum.saturating_add(prod);
+    }
+    u32::try_from(sum).map_err(|_| format!("latency {sum} is out of range"))
+}
+
+/// The default of `parameter [integer] NAME = V` in Verilog source text (the integer `V`).
+fn parameter_default(rtl: &str, name: &str) -> Option<String> {
+    rtl.split("parameter").skip(1).find_map(|decl| {
+        let decl = decl.trim_start();
+        let decl = decl.strip_prefix("integer").unwrap_or(decl).trim_start();
+        let rest = decl.strip_prefix(name)?;
+        let rest = rest.trim_start().strip_prefix('=')?.trim_start();
+        let v: String = rest.chars().take_while(|c| c.is_ascii_digit()).collect();
+        (!v.is_empty()).then_some(v)
+    })
 }
