@@ -36,9 +36,14 @@ pub struct SweepArgs {
     /// Seed of the sampling.
     #[arg(long)]
     seed: Option<u64>,
-    /// Run shard K of N (0-based), e.g. 2/4; combine the outputs with `glint merge`.
+    /// Run shard K of N (0-based), e.g. 2/4, or `auto`: the index and count of this task of a
+    /// Slurm job array or Kubernetes Indexed Job; combine the outputs with `glint merge`.
     #[arg(long)]
     shard: Option<String>,
+    /// The shard count for `--shard auto` where the engine does not give it (a Kubernetes
+    /// Indexed Job); takes the place of env GLINT_SHARD_COUNT.
+    #[arg(long, requires = "shard")]
+    shard_count: Option<u32>,
     /// Output directory.
     #[arg(long)]
     out: PathBuf,
@@ -110,7 +115,7 @@ pub fn run(a: SweepArgs) -> Result<i32> {
     let shard = a
         .shard
         .as_deref()
-        .map(Shard::parse)
+        .map(|s| Shard::from_arg(s, a.shard_count))
         .transpose()?
         .unwrap_or(Shard::ALL);
     let mode = if a.exhaustive {
