@@ -10,6 +10,7 @@ mod eval;
 mod hw;
 mod merge;
 mod paper;
+mod plan;
 mod render;
 mod report;
 mod sweep;
@@ -45,6 +46,9 @@ enum Cmd {
     Report(report::ReportArgs),
     /// Merge shard outputs of `glint sweep --shard K/N` into one report.
     Merge(merge::MergeArgs),
+    /// Size a sweep's shards from this machine's throughput; write a Slurm array script or a
+    /// Kubernetes Indexed Job, merge.sh and plan.json (`glint plan ... -- SWEEP-ARGS`).
+    Plan(plan::PlanArgs),
     /// Write golden vectors (hex/csv/jsonl) and their manifest for a config.
     Vectors(vectors::VectorsArgs),
     /// Compare a testbench's results file with a golden set (exit 1 on any mismatch).
@@ -101,6 +105,7 @@ pub fn main() -> i32 {
         Cmd::Sweep(a) => sweep::run(a),
         Cmd::Report(a) => report::run(a),
         Cmd::Merge(a) => merge::run(a),
+        Cmd::Plan(a) => plan::run(a),
         Cmd::Vectors(a) => vectors::run(a),
         Cmd::Verify(a) => verify::run(a),
         Cmd::Check(a) => check::run(a),
