@@ -69,6 +69,51 @@ fn sample_indexed_job_manifest_is_valid() {
     assert!(out.starts_with("OK "), "{out}");
 }
 
+/// `glint plan --shards 8 --engine k8s` over the sweep of the sample, into `dir`.
+fn planned_manifest(dir: &Path) -> PathBuf {
+    let o = Command::new(env!("CARGO_BIN_EXE_glint"))
+        .args([
+            "plan", "--shards", "8", "--engine", "k8s", "--rate", "1e6", "--out",
+        ])
+        .arg(dir)
+        .args(["--", "--config", "q12", "--widths", "8..=12"])
+        .output()
+        .expect("run glint plan");
+    assert!(
+        o.status.success(),
+        "glint plan: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    dir.join("sweep-job.yaml")
+}
+
+#[test]
+fn planned_indexed_job_manifest_is_valid() {
+    if !available() {
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let manifest = planned_manifest(dir.path());
+    let (code, out) = validate(&manifest);
+    assert_eq!(code, 0, "{out}");
+    assert!(out.starts_with("OK "), "{out}");
+    // The validator sees the plan's shard count: 7 would not do.
+    let text = std::fs::read_to_string(&manifest).unwrap();
+    let broken = dir.path().join("seven.yaml");
+    std::fs::write(
+        &broken,
+        text.replacen("completions: 8\n", "completions: 7\n", 1),
+    )
+    .unwrap();
+    let (code, out) = validate(&broken);
+    assert_eq!(code, 1, "{out}");
+    assert!(
+        out.contains("spec.completions: 7, not the 8 shards"),
+        "{out}"
+    );
+    assert!(out.contains("GLINT_SHARD_COUNT"), "{out}");
+}
+
 #[test]
 fn broken_manifests_are_rejected() {
     if !available() {

@@ -1,7 +1,9 @@
 //! A sharded sweep on a real Slurm cluster: a single-node cluster (munged, slurmctld, slurmd)
-//! is started in a temporary directory, an 8-task job array runs one `glint sweep --shard k/8`
-//! per task, and `glint merge` over the shard outputs must give, bit for bit, what the
-//! unsharded sweep gives (timing fields aside).
+//! is started in a temporary directory, `glint plan ... --shards 8 --engine slurm` writes the
+//! array script, `sbatch` runs it (each task a `glint sweep ... --shard auto`, the shard taken
+//! from the array variables Slurm sets), the `merge.sh` that the plan wrote runs
+//! `glint merge`, and the result must be, bit for bit, what the unsharded sweep gives (timing
+//! fields aside).
 //!
 //! Needs root and the Debian packages `slurm-wlm` and `munge`; without them the test prints
 //! one `SKIPPED: ...` line and passes, unless `CI` is set, where it fails instead. The
@@ -9,8 +11,10 @@
 //! of running Slurm this way). Every wait is bounded: 120 s for the cluster to come up, 300 s
 //! for the array; a run takes a few seconds.
 
-mod common;
+#[path = "cluster/compare.rs"]
+mod compare;
 
+use compare::{assert_same_sweep, json};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
@@ -22,8 +26,6 @@ const SWEEP: &[&str] = &["--config", "q12", "--widths", "8..=12"];
 const SHARDS: usize = 8;
 const UP_TIMEOUT: Duration = Duration::from_secs(120);
 const ARRAY_TIMEOUT: Duration = Duration::from_secs(300);
-/// Fields that hold measured times, not results.
-const TIMING_FIELDS: &[&str] = &["ns_per_sample", "elapsed_s", "seconds"];
 
 fn cluster_dir() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/cluster")
@@ -250,24 +252,12 @@ fn free_port() -> u16 {
         .port()
 }
 
-/// The hand-written array script: `tests/cluster/sweep-array.sh.in` filled in.
-fn write_array_script(path: &Path, out: &Path) {
-    let text = std::fs::read_to_string(cluster_dir().join("sweep-array.sh.in")).unwrap();
-    let text = text
-        .replace("@GLINT@", GLINT)
-        .replace("@SWEEP_ARGS@", &SWEEP.join(" "))
-        .replace("@SHARDS@", &SHARDS.to_string())
-        .replace("@LAST@", &(SHARDS - 1).to_string())
-        .replace("@OUT@", out.to_str().unwrap());
-    assert!(!text.contains('@'), "unfilled template variable in {text}");
-    std::fs::write(path, text).unwrap();
-}
-
 /// Submit `script` (an array job of `tasks` tasks whose task k writes its shard into
-/// `out/shard{k}` and its log into `out/logs/`), wait for it and check that every task
-/// succeeded. Returns the shard directories, in task order.
+/// `out/shards/shard{k}` and its log into `out/logs/`, a directory that must exist already),
+/// wait for it and check that every task succeeded. Returns the shard directories, in task
+/// order.
 fn run_array(cluster: &Cluster, script: &Path, out: &Path, tasks: usize) -> Vec<PathBuf> {
-    std::fs::create_dir_all(out.join("logs")).unwrap();
+    assert!(out.join("logs").is_dir(), "no log directory before sbatch");
     let job = cluster.submit(script, out);
     let result = cluster.wait_array(&job, tasks, ARRAY_TIMEOUT);
     let logs = || {
@@ -290,101 +280,51 @@ fn run_array(cluster: &Cluster, script: &Path, out: &Path, tasks: usize) -> Vec<
             logs()
         );
     }
-    (0..tasks).map(|k| out.join(format!("shard{k}"))).collect()
+    (0..tasks)
+        .map(|k| out.join(format!("shards/shard{k}")))
+        .collect()
 }
 
-fn json(p: &Path) -> serde_json::Value {
-    let text = std::fs::read_to_string(p).unwrap_or_else(|e| panic!("{}: {e}", p.display()));
-    serde_json::from_str(&text).unwrap_or_else(|e| panic!("{}: {e}", p.display()))
-}
-
-/// `v` without its timing fields, at any depth; counts how many it removed.
-fn without_timing(v: &mut serde_json::Value, removed: &mut usize) {
-    match v {
-        serde_json::Value::Object(m) => {
-            for f in TIMING_FIELDS {
-                *removed += usize::from(m.remove(*f).is_some());
-            }
-            m.values_mut().for_each(|v| without_timing(v, removed));
-        }
-        serde_json::Value::Array(a) => a.iter_mut().for_each(|v| without_timing(v, removed)),
-        _ => {}
-    }
-}
-
-fn glint_ok(args: &[&str]) {
-    let (code, out, err) = common::glint(args);
-    assert_eq!(code, 0, "glint {args:?}:\n{out}{err}");
-}
-
-/// Check that `merged` (a `glint merge` output) is what the unsharded sweep `whole` wrote.
-fn assert_same_sweep(merged: &Path, whole: &Path) {
-    // The state holds no timing: byte for byte.
-    let (m, w) = (
-        merged.join("sweep-state.json"),
-        whole.join("sweep-state.json"),
-    );
-    assert!(
-        std::fs::read(&m).unwrap() == std::fs::read(&w).unwrap(),
-        "{} differs from {}",
-        m.display(),
-        w.display()
-    );
-    // The report: every field but the measured times, each number exactly.
-    let (mut rm, mut rw) = (
-        json(&merged.join("report.json")),
-        json(&whole.join("report.json")),
-    );
-    let (mut nm, mut nw) = (0, 0);
-    without_timing(&mut rm, &mut nm);
-    without_timing(&mut rw, &mut nw);
-    assert!(
-        nw > 0,
-        "no timing field found in the report: the list is stale"
-    );
-    assert_eq!(nm, nw);
-    // As text, not as values: 0.0 == -0.0 as numbers.
-    let text = |v: &serde_json::Value| serde_json::to_string(v).unwrap();
-    assert!(
-        text(&rm) == text(&rw),
-        "merged report.json differs from the unsharded one"
-    );
-    // The plots without a time axis.
-    for f in ["error_over_x.svg", "max_error_vs_width.svg"] {
-        assert!(
-            std::fs::read(merged.join(f)).unwrap() == std::fs::read(whole.join(f)).unwrap(),
-            "{f} differs"
-        );
-    }
+/// Run glint (outside any Slurm job's variables); its stdout.
+fn glint_ok(args: &[&str]) -> String {
+    stdout_of(clean_command(GLINT).args(args))
 }
 
 #[test]
-fn sharded_sweep_on_a_slurm_array_merges_to_the_unsharded_run() {
+fn planned_sweep_on_a_slurm_array_merges_to_the_unsharded_run() {
     if !skip_unless_available() {
         return;
     }
     let t0 = Instant::now();
     let work = tempfile::tempdir().unwrap();
     let work = work.path();
-    let out = work.join("array");
+    let out = work.join("plan");
+
+    // The plan: its calibration run measures this machine.
+    let shards = SHARDS.to_string();
+    let mut plan = vec!["plan", "--shards", &shards, "--engine", "slurm"];
+    plan.extend(["--out", out.to_str().unwrap(), "--"]);
+    plan.extend(SWEEP);
+    glint_ok(&plan);
+    let t_plan = t0.elapsed();
+    let p = json(&out.join("plan.json"));
+    assert_eq!(p["shards"], SHARDS);
+    let script = out.join("sweep-array.sh");
+    let text = std::fs::read_to_string(&script).unwrap();
+    assert!(
+        text.contains(&format!("\n#SBATCH --array=0-{}\n", SHARDS - 1))
+            && text.contains("--shard auto"),
+        "{text}"
+    );
 
     let cluster = Cluster::start();
-    let t_up = t0.elapsed();
-    let script = work.join("sweep-array.sh");
-    write_array_script(&script, &out);
-    let shards = run_array(&cluster, &script, &out, SHARDS);
-    let t_array = t0.elapsed() - t_up;
+    let t_up = t0.elapsed() - t_plan;
+    let dirs = run_array(&cluster, &script, &out, SHARDS);
+    let t_array = t0.elapsed() - t_plan - t_up;
     drop(cluster);
 
-    // Each task saw the array variables that `--shard auto` reads, and wrote its own shard.
-    for (k, dir) in shards.iter().enumerate() {
-        let env = std::fs::read_to_string(out.join(format!("logs/task{k}.env"))).unwrap();
-        let want = format!(
-            "SLURM_ARRAY_TASK_ID={k}\nSLURM_ARRAY_TASK_COUNT={SHARDS}\nSLURM_ARRAY_TASK_MIN=0\n\
-             SLURM_ARRAY_TASK_MAX={}\nSLURM_ARRAY_TASK_STEP=1\n",
-            SHARDS - 1
-        );
-        assert_eq!(env, want, "task {k}");
+    // Each task found its shard in the array variables (--shard auto).
+    for (k, dir) in dirs.iter().enumerate() {
         let state = json(&dir.join("sweep-state.json"));
         assert_eq!(
             state["shard"],
@@ -394,11 +334,8 @@ fn sharded_sweep_on_a_slurm_array_merges_to_the_unsharded_run() {
         );
     }
 
-    let merged = work.join("merged");
-    let mut merge = vec!["merge"];
-    merge.extend(shards.iter().map(|d| d.to_str().unwrap()));
-    merge.extend(["--out", merged.to_str().unwrap()]);
-    glint_ok(&merge);
+    // The plan's merge command.
+    stdout_of(clean_command("bash").arg(out.join("merge.sh")));
 
     let whole = work.join("whole");
     let mut sweep = vec!["sweep"];
@@ -406,9 +343,14 @@ fn sharded_sweep_on_a_slurm_array_merges_to_the_unsharded_run() {
     sweep.extend(["--out", whole.to_str().unwrap(), "--quiet"]);
     glint_ok(&sweep);
 
-    assert_same_sweep(&merged, &whole);
+    assert_same_sweep(&out.join("merged"), &whole);
+    let cal = &p["calibration"];
     eprintln!(
-        "slurm: cluster up in {:.1} s, {SHARDS}-task array in {:.1} s, all {:.1} s",
+        "slurm: plan {:.2} s (calibration {} samples in {:.2} s), cluster up in {:.1} s, \
+         {SHARDS}-task array in {:.1} s, all {:.1} s",
+        t_plan.as_secs_f64(),
+        cal["samples"],
+        cal["seconds"].as_f64().unwrap_or(f64::NAN),
         t_up.as_secs_f64(),
         t_array.as_secs_f64(),
         t0.elapsed().as_secs_f64()
