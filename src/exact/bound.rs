@@ -27,7 +27,7 @@ const MARGIN: f64 = 1.0 + 1.0 / (1u64 << 40) as f64;
 #[serde(rename_all = "kebab-case")]
 pub enum F64Form {
     /// `pow16(1 − (n/16)·(1 − x))`: `max(b, 0)` squared four times
-    /// (`kernel::stats::pow16`, also `reference::cs16`).
+    /// (`kernel::stats::cs16_f64`, also `reference::cs16`).
     Cs16,
     /// `exp(n₀·ln x)` with `n₀ = n − steps`, then `steps` multiplications by x: the
     /// exhaustive sweep's cos^n (`steps` = n minus the first n of its group of 64, so
@@ -81,7 +81,7 @@ pub fn f64_ref(form: F64Form, k: u64, f_in: u32, n: u32) -> f64 {
     match form {
         F64Form::Cs16 => {
             let a = n as f64 / 16.0;
-            crate::reference::pow16(1.0 - a * (1.0 - x))
+            crate::kernel::stats::cs16_f64(a, 1.0 - x)
         }
         F64Form::CosNExpLn { steps } => {
             assert!(steps < n, "cos^n restart: steps {steps} ≥ n {n}");
