@@ -20,6 +20,7 @@ pub mod error;
 pub mod exact;
 pub mod format;
 pub mod hw;
+pub mod io;
 pub mod kernel;
 pub mod paper;
 pub mod reference;

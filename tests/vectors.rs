@@ -458,7 +458,8 @@ fn check_fails_on_a_tampered_copy() {
     let (so, _) = text(&o);
     assert_eq!(o.status.code(), Some(1), "{so}");
     assert!(so.contains("mixed.coef.hex line 501"), "{so}");
-    // a changed manifest (the seed): everything regenerated differs from the files
+    // a changed manifest (the seed): its content no longer has the hash it carries, so the
+    // set is refused (exit 2) rather than compared
     let c = t.path().join("c");
     copy_dir(&root().join("vectors"), &c);
     let mj = std::fs::read_to_string(c.join("q8.json")).unwrap();
@@ -468,11 +469,11 @@ fn check_fails_on_a_tampered_copy() {
     )
     .unwrap();
     let o = glint(&["check", c.to_str().unwrap()]);
-    let (so, _) = text(&o);
-    assert_eq!(o.status.code(), Some(1), "{so}");
+    let (so, se) = text(&o);
+    assert_eq!(o.status.code(), Some(2), "{so}{se}");
     assert!(
-        so.contains("regenerated SHA-256") && so.contains("q8.hex line"),
-        "{so}"
+        se.contains("q8.json") && se.contains("manifest_sha256"),
+        "{se}"
     );
 }
 
@@ -495,8 +496,8 @@ fn verify_refuses_a_manifest_without_a_usable_field_list() {
     let mut renamed = m.clone();
     renamed["fields"][0]["name"] = "why".into();
     let cases = [
-        (without("out"), "field lobe starts at bit"),
-        (without("x"), "there is no field x"),
+        (without("out"), "field out is missing"),
+        (without("x"), "field x is missing"),
         (renamed, "unknown vector field 'why'"),
     ];
     for (i, (bad, want)) in cases.iter().enumerate() {

@@ -1,10 +1,12 @@
 //! The manifest `NAME.json` of a vector set: what it holds (config, layout, coverage by
 //! class), the SHA-256 of its files, and the `tb_cs16` parameters the reference RTL needs.
 
+use super::gen::MAX_EXHAUSTIVE;
 use super::layout::{Field, FieldKind, Layout, VecFormat};
 use super::Spec;
 use crate::datapath::{CoefForm, Config, HardClass, Pipeline, StageKind};
 use crate::error::{Error, Result};
+use crate::io::read::{read_text, MAX_TEXT_FILE};
 use serde::{Deserialize, Serialize};
 use sha2::{Digest, Sha256};
 use std::collections::BTreeMap;
@@ -102,6 +104,7 @@ pub struct Rtl {
 
 /// The manifest `NAME.json` of a vector set.
 #[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct Manifest {
     /// The glint version that wrote the set.
     pub glint_version: String,
@@ -132,18 +135,154 @@ pub struct Manifest {
     /// The coefficient ROM (1009 lines, line i = c(16 + i)) for a table coefficient.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub coef_rom: Option<FileRef>,
+    /// SHA-256 of the manifest's canonical content: every other key, serialized as compact
+    /// JSON with the keys of every object in sorted order (see [`Manifest::canonical_sha256`]).
+    /// Any edit of the manifest is detected by it.
+    #[serde(default)]
+    pub manifest_sha256: String,
 }
 
 impl Manifest {
-    /// Read a manifest file (one-line error naming the file).
+    /// Read a manifest file and check it (one-line error naming the file): a regular file of
+    /// at most [`MAX_TEXT_FILE`] bytes, its `manifest_sha256` the hash of its content, and
+    /// every key derived from the config what the config gives (see [`Manifest::derived`]).
     pub fn load(path: &Path) -> Result<Manifest> {
-        let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
-        serde_json::from_str(&text).map_err(|e| {
+        let text = read_text(path, "manifest", MAX_TEXT_FILE)?;
+        let m: Manifest = serde_json::from_str(&text).map_err(|e| {
             Error::Invalid(format!(
                 "{}: not a glint vector manifest: {e}",
                 path.display()
             ))
-        })
+        })?;
+        m.derived()
+            .map_err(|e| Error::Invalid(format!("{}: {e}", path.display())))?;
+        let sha = m.canonical_sha256();
+        if m.manifest_sha256 != sha {
+            return Err(Error::Invalid(format!(
+                "{}: manifest_sha256 is '{}', the manifest's content hashes to {sha} (the manifest was edited or damaged; regenerate it with glint vectors)",
+                path.display(),
+                m.manifest_sha256
+            )));
+        }
+        Ok(m)
+    }
+
+    /// SHA-256 of the manifest without its `manifest_sha256` key, serialized as compact JSON
+    /// with every object's keys in sorted order.
+    pub fn canonical_sha256(&self) -> String {
+        let mut v = serde_json::to_value(self).expect("a manifest serializes");
+        v.as_object_mut()
+            .expect("a manifest is an object")
+            .remove("manifest_sha256");
+        let mut out = Vec::new();
+        canonical_json(&v, &mut out);
+        sha256_hex(&out)
+    }
+
+    /// The manifest with its `manifest_sha256` set.
+    pub fn sealed(mut self) -> Manifest {
+        self.manifest_sha256 = self.canonical_sha256();
+        self
+    }
+
+    /// The pipeline and layout of the manifest's config, after checking that every key the
+    /// config determines agrees with it: the count (at least the hard cases and at most
+    /// 2^28, or the exhaustive count), `width`, `hex_digits`, every field's position and
+    /// width, the file names (plain names `NAME.EXT` in the manifest's directory) and the
+    /// `rtl` parameters. The error names the key.
+    pub fn derived(&self) -> std::result::Result<(Pipeline, Layout), String> {
+        let p = Pipeline::new(&self.config).map_err(|e| format!("config: {e}"))?;
+        let name = super::set_name(p.config()).map_err(|e| e.to_string())?;
+        if self.exhaustive {
+            let c = super::gen::exhaustive_count(&p);
+            if self.count != c {
+                return Err(format!(
+                    "count is {}, an exhaustive set of this config has {c} vectors",
+                    self.count
+                ));
+            }
+        } else {
+            let hard = p.hard_cases().len() as u64;
+            if !(hard..=MAX_EXHAUSTIVE).contains(&self.count) {
+                return Err(format!(
+                    "count is {}, allowed {hard} (the hard cases of the config) ..= {MAX_EXHAUSTIVE}",
+                    self.count
+                ));
+            }
+        }
+        let layout = Layout::new(&p, self.taps);
+        check_fields(&self.fields, layout.fields())?;
+        if self.width != layout.width() {
+            return Err(format!(
+                "width is {}, the config's layout has {}",
+                self.width,
+                layout.width()
+            ));
+        }
+        if self.hex_digits != layout.hex_digits() {
+            return Err(format!(
+                "hex_digits is {}, the config's layout has {}",
+                self.hex_digits,
+                layout.hex_digits()
+            ));
+        }
+        let data = format!("{name}.{}", self.format.extension());
+        if self.data.file != data {
+            return Err(format!(
+                "data.file is '{}', the set's data file is '{data}' (a plain name in the manifest's directory)",
+                self.data.file
+            ));
+        }
+        let rom = super::coef_rom(&p).map(|_| format!("{name}.coef.hex"));
+        match (&self.coef_rom, &rom) {
+            (None, None) => {}
+            (Some(r), Some(want)) if &r.file == want => {}
+            (Some(r), Some(want)) => {
+                return Err(format!(
+                    "coef_rom.file is '{}', the set's ROM is '{want}' (a plain name in the manifest's directory)",
+                    r.file
+                ))
+            }
+            (Some(_), None) => {
+                return Err("coef_rom is present, the config has no coefficient table".into())
+            }
+            (None, Some(_)) => {
+                return Err("coef_rom is missing, the config has a coefficient table".into())
+            }
+        }
+        for r in std::iter::once(&self.data).chain(&self.coef_rom) {
+            if r.sha256.len() != 64 || !r.sha256.bytes().all(|b| b.is_ascii_hexdigit()) {
+                return Err(format!("the sha256 of {} is not 64 hex digits", r.file));
+            }
+        }
+        let params = rtl_params(&p, &layout, rom.as_deref());
+        if self.rtl.params != params {
+            let k = params
+                .iter()
+                .find(|(k, v)| self.rtl.params.get(*k) != Some(v))
+                .map(|(k, _)| k.clone())
+                .or_else(|| {
+                    self.rtl
+                        .params
+                        .keys()
+                        .find(|k| !params.contains_key(*k))
+                        .cloned()
+                })
+                .unwrap_or_default();
+            return Err(format!(
+                "rtl.params.{k} is {:?}, the config gives {:?}",
+                self.rtl.params.get(&k),
+                params.get(&k)
+            ));
+        }
+        let latency = 6 + p.nl.is_some() as u32 + p.coef.is_some() as u32;
+        if self.rtl.latency != latency {
+            return Err(format!(
+                "rtl.latency is {}, the config gives {latency}",
+                self.rtl.latency
+            ));
+        }
+        Ok((p, layout))
     }
 
     /// The spec that regenerates this set.
@@ -156,10 +295,61 @@ impl Manifest {
             format: self.format,
         }
     }
+}
 
-    /// The layout of its vectors, checked (see [`Layout::from_fields`]).
-    pub fn layout(&self) -> std::result::Result<Layout, String> {
-        Layout::from_fields(self.fields.clone())
+/// The manifest's fields against the config's layout: the same fields in the same order at
+/// the same positions; the error names the first field that differs.
+fn check_fields(got: &[Field], want: &[Field]) -> std::result::Result<(), String> {
+    for w in want {
+        match got.iter().find(|g| g.kind == w.kind) {
+            None => return Err(format!("field {} is missing (the config's layout has it)", w.kind)),
+            Some(g) if g.lsb != w.lsb || g.width != w.width => {
+                return Err(format!(
+                    "field {} is at bit {} and {} bits wide, the config's layout puts it at bit {} with {} bits",
+                    w.kind, g.lsb, g.width, w.lsb, w.width
+                ))
+            }
+            Some(_) => {}
+        }
+    }
+    if let Some(g) = got.iter().find(|g| !want.iter().any(|w| w.kind == g.kind)) {
+        return Err(format!("field {} is not in the config's layout", g.kind));
+    }
+    if got.len() != want.len() || got.iter().zip(want).any(|(g, w)| g != w) {
+        return Err("the fields are listed twice or out of order (MSB first)".into());
+    }
+    Ok(())
+}
+
+/// Compact JSON with every object's keys in sorted order.
+fn canonical_json(v: &serde_json::Value, out: &mut Vec<u8>) {
+    use serde_json::Value;
+    match v {
+        Value::Object(m) => {
+            let mut keys: Vec<&String> = m.keys().collect();
+            keys.sort();
+            out.push(b'{');
+            for (i, k) in keys.into_iter().enumerate() {
+                if i > 0 {
+                    out.push(b',');
+                }
+                out.extend_from_slice(Value::String(k.clone()).to_string().as_bytes());
+                out.push(b':');
+                canonical_json(&m[k], out);
+            }
+            out.push(b'}');
+        }
+        Value::Array(a) => {
+            out.push(b'[');
+            for (i, x) in a.iter().enumerate() {
+                if i > 0 {
+                    out.push(b',');
+                }
+                canonical_json(x, out);
+            }
+            out.push(b']');
+        }
+        other => out.extend_from_slice(other.to_string().as_bytes()),
     }
 }
 

@@ -275,7 +275,9 @@ fn manifest(
             latency,
         },
         coef_rom,
+        manifest_sha256: String::new(),
     }
+    .sealed()
 }
 
 /// Evaluate and format one chunk of inputs.

@@ -3,8 +3,11 @@
 
 use super::hex::hex_field;
 use super::layout::{Field, FieldKind, Layout, VecFormat};
-use super::{sha256_hex, Manifest};
+use super::Manifest;
 use crate::error::{Error, Result};
+use crate::io::read::{open_regular, Lines};
+use sha2::{Digest, Sha256};
+use std::io::Read;
 use std::path::{Path, PathBuf};
 use std::str::FromStr;
 
@@ -61,29 +64,12 @@ pub struct VerifyReport {
 
 // ---- reading and parsing -------------------------------------------------------------
 
-/// Non-empty, non-comment lines with their 1-based line numbers (`//` comments stripped).
-fn vector_lines(text: &[u8]) -> Vec<(usize, &[u8])> {
-    let mut v = Vec::new();
-    for (i, line) in text.split(|&b| b == b'\n').enumerate() {
-        let line = match line.windows(2).position(|w| w == b"//") {
-            Some(k) => &line[..k],
-            None => line,
-        };
-        let line = line.trim_ascii();
-        if !line.is_empty() {
-            v.push((i + 1, line));
-        }
-    }
-    v
-}
-
-fn read(path: &Path, what: &str) -> Result<Vec<u8>> {
-    std::fs::read(path).map_err(|e| Error::Invalid(format!("{what} {}: {e}", path.display())))
-}
-
-/// The manifest of a readmemh golden set and its data file (read, its SHA-256 checked).
-fn load_golden(golden: &Path) -> Result<(Manifest, PathBuf, Vec<u8>)> {
+/// The manifest of a readmemh golden set (checked against its config, see
+/// [`Manifest::load`]), its layout, and its data file opened: a regular file of exactly
+/// `count` lines of `hex_digits` digits (checked by its length before anything is read).
+fn load_golden(golden: &Path) -> Result<(Manifest, Layout, PathBuf, std::fs::File)> {
     let m = Manifest::load(golden)?;
+    let (_, layout) = m.derived().map_err(Error::Invalid)?;
     if m.format != VecFormat::Readmemh {
         return Err(Error::Invalid(format!(
             "{}: verify needs a readmemh golden set, this one is {}",
@@ -92,55 +78,50 @@ fn load_golden(golden: &Path) -> Result<(Manifest, PathBuf, Vec<u8>)> {
         )));
     }
     let gpath = golden.parent().unwrap_or(Path::new(".")).join(&m.data.file);
-    let gbytes = read(&gpath, "golden file")?;
-    let gsha = sha256_hex(&gbytes);
-    if gsha != m.data.sha256 {
+    let (f, len) = open_regular(&gpath, "golden file")?;
+    let want = m.count * (m.hex_digits as u64 + 1);
+    if len != want {
         return Err(Error::Invalid(format!(
-            "golden file {}: SHA-256 {gsha} is not the manifest's {} (the golden set is damaged; regenerate it)",
+            "golden file {}: {len} bytes, not {} lines of {} hex digits ({want} bytes; the golden set is damaged, regenerate it)",
             gpath.display(),
-            m.data.sha256
+            m.count,
+            m.hex_digits
         )));
     }
-    Ok((m, gpath, gbytes))
+    Ok((m, layout, gpath, f))
 }
 
-/// The golden lines: exactly `count` lines of `hex_digits` digits each.
-fn golden_lines<'a>(
-    m: &Manifest,
+/// A reader that hashes what it reads.
+struct Hashing<R> {
+    r: R,
+    h: Sha256,
+}
+
+impl<R: Read> Read for Hashing<R> {
+    fn read(&mut self, buf: &mut [u8]) -> std::io::Result<usize> {
+        let n = self.r.read(buf)?;
+        self.h.update(&buf[..n]);
+        Ok(n)
+    }
+}
+
+/// The next golden line: `hex_digits` lowercase or uppercase hex digits.
+fn golden_line<'a, R: std::io::BufRead>(
+    g: &'a mut Lines<R>,
     gpath: &Path,
-    gbytes: &'a [u8],
-) -> Result<Vec<(usize, &'a [u8])>> {
-    let glines = vector_lines(gbytes);
-    let digits = m.hex_digits as usize;
-    if glines.len() as u64 != m.count || glines.iter().any(|(_, l)| l.len() != digits) {
-        return Err(Error::Invalid(format!(
-            "golden file {}: not {} lines of {digits} hex digits",
-            gpath.display(),
-            m.count
-        )));
+    digits: usize,
+) -> Result<&'a [u8]> {
+    let bad = |ln: usize| {
+        Error::Invalid(format!(
+            "golden file {} line {ln}: not {digits} hex digits (the golden set is damaged; regenerate it)",
+            gpath.display()
+        ))
+    };
+    match g.next_raw()? {
+        Some((ln, l)) if l.len() != digits || !l.iter().all(u8::is_ascii_hexdigit) => Err(bad(ln)),
+        Some((_, l)) => Ok(l),
+        None => Err(bad(0)),
     }
-    Ok(glines)
-}
-
-/// The DUT lines: exactly `count` of them.
-fn dut_lines<'a>(dut: &Path, dbytes: &'a [u8], count: u64) -> Result<Vec<(usize, &'a [u8])>> {
-    let dlines = vector_lines(dbytes);
-    if (dlines.len() as u64) < count {
-        return Err(Error::Invalid(format!(
-            "DUT file {}: {} vectors, the golden set has {count} (truncated?)",
-            dut.display(),
-            dlines.len(),
-        )));
-    }
-    if dlines.len() as u64 > count {
-        return Err(Error::Invalid(format!(
-            "DUT file {}: {} vectors, more than the golden set's {count} (line {} is the first extra one)",
-            dut.display(),
-            dlines.len(),
-            dlines[count as usize].0
-        )));
-    }
-    Ok(dlines)
 }
 
 /// A DUT line has `want` digits, each a hex digit or `x`/`z` (an unknown, compared as a
@@ -276,41 +257,89 @@ fn listing(ln: usize, inputs: &[Field], g: &[u8], got: &[String], exp: &[String]
 
 /// Compare the DUT results file `dut` with the golden set of the manifest `golden`.
 ///
-/// Errors (exit status 2): an unreadable manifest or file, a golden file whose SHA-256 is not
-/// the manifest's, a DUT file with fewer (truncated) or more vectors than the set, lines of
-/// the wrong width or with characters other than hex digits (an `x`/`z` digit in a DUT line
-/// is a mismatch, not an error).
+/// Both files are read line by line (memory independent of their size). The layout comes
+/// from the manifest's config (a manifest whose fields, widths or names disagree with its
+/// config, or whose `manifest_sha256` is not its content's hash, is refused), so a report
+/// with 0 mismatches means every vector of the set was compared on every field it defines.
+///
+/// Errors (exit status 2): an unreadable or inconsistent manifest or file, a golden file
+/// whose length or SHA-256 is not the manifest's, a DUT file with fewer (truncated) or more
+/// vectors than the set, lines of the wrong width or with characters other than hex digits
+/// (an `x`/`z` digit in a DUT line is a mismatch, not an error).
 pub fn verify(golden: &Path, dut: &Path, fields: DutFields) -> Result<VerifyReport> {
-    let (m, gpath, gbytes) = load_golden(golden)?;
-    let glines = golden_lines(&m, &gpath, &gbytes)?;
-    let layout = m
-        .layout()
-        .map_err(|e| Error::Invalid(format!("{}: {e}", golden.display())))?;
-    let dbytes = read(dut, "DUT file")?;
-    let dlines = dut_lines(dut, &dbytes, m.count)?;
-    let dl = DutLayout::new(&layout, fields, dut, dlines.first().copied())?;
+    let (m, layout, gpath, gfile) = load_golden(golden)?;
+    let mut g = Lines::new(
+        Hashing {
+            r: gfile,
+            h: Sha256::new(),
+        },
+        format!("golden file {}", gpath.display()),
+    );
+    let (dfile, _) = open_regular(dut, "DUT file")?;
+    let mut d = Lines::new(dfile, format!("DUT file {}", dut.display()));
+    let digits = m.hex_digits as usize;
     let inputs: Vec<Field> = layout
         .fields()
         .iter()
         .filter(|f| f.kind.is_input())
         .copied()
         .collect();
-    let mut report = VerifyReport {
-        vectors: m.count,
-        mismatches: 0,
-        listed: Vec::new(),
-        fields: dl.fields,
-    };
-    for (&(ln, d), &(_, g)) in dlines.iter().zip(&glines) {
-        check_dut_line(dut, ln, d, dl.digits)?;
-        let (got, exp) = compare_line(&dl.compared, d, g);
+    let mut dl: Option<DutLayout> = None;
+    let mut mismatches = 0u64;
+    let mut listed = Vec::new();
+    for i in 0..m.count {
+        let gl = golden_line(&mut g, &gpath, digits)?;
+        let Some((ln, dline)) = d.next_vector()? else {
+            return Err(Error::Invalid(format!(
+                "DUT file {}: {i} vectors, the golden set has {} (truncated?)",
+                dut.display(),
+                m.count
+            )));
+        };
+        if dl.is_none() {
+            dl = Some(DutLayout::new(&layout, fields, dut, Some((ln, dline)))?);
+        }
+        let dlay = dl.as_ref().expect("set above");
+        check_dut_line(dut, ln, dline, dlay.digits)?;
+        let (got, exp) = compare_line(&dlay.compared, dline, gl);
         if got.is_empty() {
             continue;
         }
-        report.mismatches += 1;
-        if report.listed.len() < MAX_LISTED {
-            report.listed.push(listing(ln, &inputs, g, &got, &exp));
+        mismatches += 1;
+        if listed.len() < MAX_LISTED {
+            listed.push(listing(ln, &inputs, gl, &got, &exp));
         }
     }
-    Ok(report)
+    if let Some((ln, _)) = d.next_vector()? {
+        return Err(Error::Invalid(format!(
+            "DUT file {}: more vectors than the golden set's {} (line {ln} is the first extra one)",
+            dut.display(),
+            m.count
+        )));
+    }
+    if g.next_raw()?.is_some() {
+        return Err(Error::Invalid(format!(
+            "golden file {}: more than {} lines",
+            gpath.display(),
+            m.count
+        )));
+    }
+    let gsha = super::manifest::sha_hex(g.into_inner().into_inner().h);
+    if gsha != m.data.sha256 {
+        return Err(Error::Invalid(format!(
+            "golden file {}: SHA-256 {gsha} is not the manifest's {} (the golden set is damaged; regenerate it)",
+            gpath.display(),
+            m.data.sha256
+        )));
+    }
+    let dl = match dl {
+        Some(dl) => dl,
+        None => DutLayout::new(&layout, fields, dut, None)?,
+    };
+    Ok(VerifyReport {
+        vectors: m.count,
+        mismatches,
+        listed,
+        fields: dl.fields,
+    })
 }

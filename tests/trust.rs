@@ -1,0 +1,244 @@
+//! Regression tests of glint as a CI gate: hand-edited, damaged or hostile manifests, golden
+//! and DUT files must never give a false pass, a panic or a read outside the set's directory.
+//!
+//! Every case runs the binary; `GLINT_BIN=PATH` runs them against another build (an older
+//! release fails them).
+
+use sha2::{Digest, Sha256};
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn bin() -> PathBuf {
+    std::env::var_os("GLINT_BIN")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| PathBuf::from(env!("CARGO_BIN_EXE_glint")))
+}
+
+fn glint(args: &[&str]) -> Output {
+    Command::new(bin()).args(args).output().expect("run glint")
+}
+
+fn sha(b: &[u8]) -> String {
+    Sha256::digest(b)
+        .iter()
+        .map(|b| format!("{b:02x}"))
+        .collect()
+}
+
+/// A fresh q16 set of 3000 vectors in `dir/g`: (manifest path, manifest, golden lines).
+fn set(dir: &Path) -> (PathBuf, serde_json::Value, Vec<String>) {
+    let out = dir.join("g");
+    let o = glint(&[
+        "vectors",
+        "--config",
+        "q16",
+        "--count",
+        "3000",
+        "--seed",
+        "7",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{o:?}");
+    let mp = out.join("q16.json");
+    let m = serde_json::from_str(&std::fs::read_to_string(&mp).unwrap()).unwrap();
+    let lines = std::fs::read_to_string(out.join("q16.hex"))
+        .unwrap()
+        .lines()
+        .map(String::from)
+        .collect();
+    (mp, m, lines)
+}
+
+/// The manifest's content hash, computed independently of glint: the manifest without
+/// `manifest_sha256` as compact JSON with sorted keys (serde_json's default map is sorted).
+fn reseal(m: &mut serde_json::Value) {
+    let o = m.as_object_mut().unwrap();
+    o.remove("manifest_sha256");
+    let s = sha(serde_json::to_string(&*o).unwrap().as_bytes());
+    o.insert("manifest_sha256".into(), s.into());
+}
+
+/// Flip the lowest bit of a hex line (the LSB of `out`).
+fn flip_lsb(l: &str) -> String {
+    let mut c: Vec<char> = l.chars().collect();
+    let d = c.last().unwrap().to_digit(16).unwrap() ^ 1;
+    *c.last_mut().unwrap() = std::char::from_digit(d, 16).unwrap();
+    c.into_iter().collect()
+}
+
+/// Exit 2, exactly one line on stderr, no panic; the line contains `want`.
+fn refused(o: &Output, want: &str, case: &str) {
+    let se = String::from_utf8_lossy(&o.stderr);
+    let so = String::from_utf8_lossy(&o.stdout);
+    assert_eq!(o.status.code(), Some(2), "{case}: {so}{se}");
+    assert_eq!(se.lines().count(), 1, "{case}: {se}");
+    assert!(!se.contains("panicked"), "{case}: {se}");
+    assert!(se.contains(want), "{case}: want '{want}' in: {se}");
+}
+
+fn write_json(p: &Path, v: &serde_json::Value) {
+    std::fs::write(p, serde_json::to_string_pretty(v).unwrap()).unwrap();
+}
+
+fn verify(m: &Path, dut: &Path) -> Output {
+    glint(&[
+        "verify",
+        "--golden",
+        m.to_str().unwrap(),
+        "--dut",
+        dut.to_str().unwrap(),
+    ])
+}
+
+/// Class 1: moving or resizing `out` in the manifest (resealed, so only the layout check
+/// can catch it) must not turn a DUT with a wrong `out` bit into a pass.
+#[test]
+fn verify_refuses_fields_that_disagree_with_the_config() {
+    let t = tempfile::tempdir().unwrap();
+    let (mp, m, lines) = set(t.path());
+    let mut dut = lines.clone();
+    dut[100] = flip_lsb(&dut[100]);
+    let dp = t.path().join("dut.hex");
+    std::fs::write(&dp, dut.join("\n") + "\n").unwrap();
+    // the honest manifest reports the wrong bit
+    let o = verify(&mp, &dp);
+    assert_eq!(o.status.code(), Some(1), "{o:?}");
+    let out_at = m["fields"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .position(|f| f["name"] == "out")
+        .unwrap();
+    let x_lsb = m["fields"][0]["lsb"].clone();
+    type Edit = Box<dyn Fn(&mut serde_json::Value)>;
+    let edits: Vec<(&str, Edit)> = vec![
+        (
+            "lsb 1000",
+            Box::new(move |m| m["fields"][out_at]["lsb"] = 1000.into()),
+        ),
+        (
+            "lsb on x",
+            Box::new(move |m| m["fields"][out_at]["lsb"] = x_lsb.clone()),
+        ),
+        (
+            "width 0",
+            Box::new(move |m| m["fields"][out_at]["width"] = 0.into()),
+        ),
+        (
+            "width 128",
+            Box::new(move |m| m["fields"][out_at]["width"] = 128.into()),
+        ),
+    ];
+    for (case, edit) in &edits {
+        let mut bad = m.clone();
+        edit(&mut bad);
+        reseal(&mut bad);
+        write_json(&mp, &bad);
+        refused(&verify(&mp, &dp), "field out", case);
+        // not resealed: the hash catches it too
+        edit(&mut bad);
+        bad["manifest_sha256"] = m["manifest_sha256"].clone();
+        write_json(&mp, &bad);
+        let o = verify(&mp, &dp);
+        assert_eq!(o.status.code(), Some(2), "{case} unsealed: {o:?}");
+    }
+}
+
+/// Class 1: any edit of the manifest (here the seed, which changes nothing verify reads) is
+/// detected by its hash.
+#[test]
+fn an_edited_manifest_is_detected_by_its_hash() {
+    let t = tempfile::tempdir().unwrap();
+    let (mp, mut m, lines) = set(t.path());
+    let dp = t.path().join("dut.hex");
+    std::fs::write(&dp, lines.join("\n") + "\n").unwrap();
+    assert_eq!(verify(&mp, &dp).status.code(), Some(0));
+    m["seed"] = 8.into();
+    write_json(&mp, &m);
+    refused(&verify(&mp, &dp), "manifest_sha256", "seed");
+    let o = glint(&["check", mp.parent().unwrap().to_str().unwrap()]);
+    refused(&o, "manifest_sha256", "check seed");
+}
+
+/// Class 2: input files that made verify or check panic (exit 101).
+#[test]
+fn damaged_sets_are_errors_not_panics() {
+    let t = tempfile::tempdir().unwrap();
+    let (mp, m, lines) = set(t.path());
+    let dir = mp.parent().unwrap().to_path_buf();
+    let dp = t.path().join("dut.hex");
+    std::fs::write(&dp, lines.join("\n") + "\n").unwrap();
+    let without = |name: &str| {
+        let mut b = m.clone();
+        let f: Vec<_> = b["fields"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .filter(|f| f["name"] != name)
+            .cloned()
+            .collect();
+        b["fields"] = f.into();
+        b
+    };
+    let mut zero = m.clone();
+    zero["count"] = 0.into();
+    let mut huge = m.clone();
+    huge["fields"][0]["width"] = 1_000_000_000u64.into();
+    for (case, mut bad, want) in [
+        ("no out", without("out"), "field out"),
+        ("no lobe", without("lobe"), "field lobe"),
+        ("count 0", zero, "count"),
+        ("width 1e9", huge, "field x"),
+    ] {
+        reseal(&mut bad);
+        write_json(&mp, &bad);
+        if case == "count 0" {
+            std::fs::write(&dp, "").unwrap();
+            std::fs::write(dir.join("q16.hex"), "").unwrap();
+        }
+        refused(&verify(&mp, &dp), want, case);
+        refused(&glint(&["check", dir.to_str().unwrap()]), want, case);
+    }
+    // golden data with a non-hex digit, its SHA-256 updated
+    let (mp, mut m, mut lines) = set(&t.path().join("h"));
+    lines[5].replace_range(0..1, "g");
+    let data = lines.join("\n") + "\n";
+    std::fs::write(mp.parent().unwrap().join("q16.hex"), &data).unwrap();
+    m["data"]["sha256"] = sha(data.as_bytes()).into();
+    reseal(&mut m);
+    write_json(&mp, &m);
+    std::fs::write(&dp, data.replace('g', "0")).unwrap();
+    refused(&verify(&mp, &dp), "line 6", "non-hex golden");
+}
+
+/// Class 4: file names in a manifest are plain names inside its directory; `check` never
+/// reads (and prints) another file.
+#[test]
+fn manifest_file_names_cannot_leave_the_directory() {
+    let t = tempfile::tempdir().unwrap();
+    let (mp, m, lines) = set(t.path());
+    let dir = mp.parent().unwrap().to_path_buf();
+    let dp = t.path().join("dut.hex");
+    std::fs::write(&dp, lines.join("\n") + "\n").unwrap();
+    for name in ["../../../../../../etc/passwd", "/etc/passwd", "/dev/zero"] {
+        let mut bad = m.clone();
+        bad["data"]["file"] = name.into();
+        reseal(&mut bad);
+        write_json(&mp, &bad);
+        let o = glint(&["check", dir.to_str().unwrap()]);
+        assert!(
+            !String::from_utf8_lossy(&o.stdout).contains("root:"),
+            "{name}"
+        );
+        refused(&o, "data.file", name);
+        refused(&verify(&mp, &dp), "data.file", name);
+    }
+    // a device or a directory in place of the data file itself
+    write_json(&mp, &m);
+    let hex = dir.join("q16.hex");
+    std::fs::remove_file(&hex).unwrap();
+    std::fs::create_dir(&hex).unwrap();
+    refused(&verify(&mp, &dp), "not a regular file", "directory");
+    refused(&verify(&mp, Path::new("/dev/zero")), "", "dev/zero DUT");
+}
