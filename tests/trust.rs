@@ -242,3 +242,64 @@ fn manifest_file_names_cannot_leave_the_directory() {
     refused(&verify(&mp, &dp), "not a regular file", "directory");
     refused(&verify(&mp, Path::new("/dev/zero")), "", "dev/zero DUT");
 }
+
+/// Class 3: a closed stdout ends glint quietly with status 0 (as ripgrep does), a full
+/// stdout is one line on stderr and status 2, a full stderr does not panic.
+#[test]
+fn closed_or_full_output_is_not_a_panic() {
+    use std::process::Stdio;
+    let t = tempfile::tempdir().unwrap();
+    let (mp, _, lines) = set(t.path());
+    let dp = t.path().join("dut.hex");
+    let dut: Vec<String> = lines.iter().map(|l| flip_lsb(l)).collect();
+    std::fs::write(&dp, dut.join("\n") + "\n").unwrap();
+    let cmds: Vec<Vec<String>> = vec![
+        vec![
+            "eval".into(),
+            "--n".into(),
+            "64".into(),
+            "--x".into(),
+            "0.99".into(),
+        ],
+        vec![
+            "verify".into(),
+            "--golden".into(),
+            mp.display().to_string(),
+            "--dut".into(),
+            dp.display().to_string(),
+        ],
+        vec!["check".into(), mp.parent().unwrap().display().to_string()],
+    ];
+    for args in &cmds {
+        // a closed pipe
+        let mut c = Command::new(bin())
+            .args(args)
+            .stdout(Stdio::piped())
+            .stderr(Stdio::piped())
+            .spawn()
+            .unwrap();
+        drop(c.stdout.take());
+        let o = c.wait_with_output().unwrap();
+        let se = String::from_utf8_lossy(&o.stderr);
+        assert!(!se.contains("panicked"), "{args:?}: {se}");
+        assert_ne!(o.status.code(), Some(101), "{args:?}: {se}");
+        // a full disk on stdout
+        let o = Command::new(bin())
+            .args(args)
+            .stdout(std::fs::File::create("/dev/full").unwrap())
+            .output()
+            .unwrap();
+        refused(
+            &o,
+            "cannot write to stdout",
+            &format!("{args:?} > /dev/full"),
+        );
+    }
+    // an error message into a full stderr
+    let o = Command::new(bin())
+        .args(["eval", "--n", "5"])
+        .stderr(std::fs::File::create("/dev/full").unwrap())
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2), "{o:?}");
+}

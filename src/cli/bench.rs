@@ -235,7 +235,7 @@ pub fn run(a: BenchArgs) -> Result<i32> {
         }
     };
     let threads = rayon::current_num_threads().min(2);
-    println!(
+    outln!(
         "glint bench: isa {} (detected {}), {} samples per batch, random x and n in 16..=1024, best of 5",
         isa.name(),
         Isa::detect().name(),
@@ -243,20 +243,20 @@ pub fn run(a: BenchArgs) -> Result<i32> {
     );
     let (x16, n16) = inputs(16, a.samples, 1);
     let (cs, pw) = f64_ns(&x16, &n16);
-    println!(
+    outln!(
         "f64 cs_16 formula: {cs:.3} ns/sample ({:.2} G/s); f64 powf: {pw:.3} ns/sample",
         1.0 / cs
     );
-    println!();
-    println!("| frac | round | path | ns/sample 1 thread | G samples/s | ns/sample {threads} threads | G samples/s |");
-    println!("|---:|---|---|---:|---:|---:|---:|");
+    outln!();
+    outln!("| frac | round | path | ns/sample 1 thread | G samples/s | ns/sample {threads} threads | G samples/s |");
+    outln!("|---:|---|---|---:|---:|---:|---:|");
     for &f in &a.widths {
         let (x, n) = inputs(f, a.samples, f as u64);
         for round in [Round::Trunc, Round::HalfEven] {
             let k = Kernel::with_isa(&pipeline(f, round)?, isa).unwrap();
             let t1 = kernel_ns(&k, &x, &n, 1);
             let t2 = kernel_ns(&k, &x, &n, threads);
-            println!(
+            outln!(
                 "| {f} | {} | {} | {t1:.3} | {:.2} | {t2:.3} | {:.2} |",
                 round.name(),
                 if k.lobe_is_narrow() { "u32" } else { "u128" },
@@ -267,21 +267,21 @@ pub fn run(a: BenchArgs) -> Result<i32> {
     }
     if a.scaling {
         let k = Kernel::with_isa(&pipeline(16, Round::Trunc)?, isa).unwrap();
-        println!();
-        println!("| samples | ns/sample (16 bits, trunc, 1 thread) |");
-        println!("|---:|---:|");
+        outln!();
+        outln!("| samples | ns/sample (16 bits, trunc, 1 thread) |");
+        outln!("|---:|---:|");
         for p in [10, 12, 14, 16, 18, 20, 22, 24] {
             let (x, n) = inputs(16, 1 << p, 7);
-            println!("| 2^{p} | {:.3} |", kernel_ns(&k, &x, &n, 1));
+            outln!("| 2^{p} | {:.3} |", kernel_ns(&k, &x, &n, 1));
         }
     }
     if a.sweep {
-        println!();
+        outln!();
         for round in [Round::Trunc, Round::HalfEven] {
             let k = Kernel::with_isa(&pipeline(16, round)?, isa).unwrap();
             for t in [1, 2] {
                 let (s, e) = sweep16(&k, t);
-                println!(
+                outln!(
                     "exhaustive 16-bit kernel-only sweep, {}: {t} thread(s) {:.1} ms (66.1 M samples, max |error| {e:.3e})",
                     round.name(),
                     s * 1e3
@@ -290,7 +290,7 @@ pub fn run(a: BenchArgs) -> Result<i32> {
         }
     }
     if a.full_sweep {
-        println!();
+        outln!();
         for round in [Round::Trunc, Round::HalfEven] {
             for t in [1, 2] {
                 let best = (0..5)
@@ -298,16 +298,16 @@ pub fn run(a: BenchArgs) -> Result<i32> {
                     .collect::<Result<Vec<_>>>()?
                     .into_iter()
                     .fold(f64::INFINITY, f64::min);
-                println!(
+                outln!(
                     "exhaustive 16-bit full-metric sweep, {}: {t} thread(s) {:.1} ms (66.1 M samples, best of 5)",
                     round.name(),
                     best * 1e3
                 );
             }
         }
-        println!();
-        println!("| width | samples | ms (2 threads, trunc, best of 3) | ns/sample |");
-        println!("|---:|---:|---:|---:|");
+        outln!();
+        outln!("| width | samples | ms (2 threads, trunc, best of 3) | ns/sample |");
+        outln!("|---:|---:|---:|---:|");
         for f in [8, 10, 12, 14, 16, 18, 20] {
             let mut best = (f64::INFINITY, 0);
             for _ in 0..3 {
@@ -316,7 +316,7 @@ pub fn run(a: BenchArgs) -> Result<i32> {
                     best = r;
                 }
             }
-            println!(
+            outln!(
                 "| {f} | {} | {:.1} | {:.3} |",
                 best.1,
                 best.0 * 1e3,
@@ -326,7 +326,7 @@ pub fn run(a: BenchArgs) -> Result<i32> {
     }
     if a.sweep24 {
         let (s, c) = full_sweep(24, Round::Trunc, 2)?;
-        println!(
+        outln!(
             "exhaustive 24-bit full-metric sweep, trunc: 2 threads {s:.2} s ({c} samples, {:.3} ns/sample)",
             s * 1e9 / c as f64
         );

@@ -1,14 +1,7 @@
 //! `glint check DIR`: regenerate committed vector sets and compare them bit for bit.
 
 use clap::Args;
-use std::io::Write;
 
-/// `println!` that ignores a closed stdout (e.g. `| head`) instead of panicking.
-macro_rules! outln {
-    ($($t:tt)*) => {{
-        let _ = writeln!(std::io::stdout(), $($t)*);
-    }};
-}
 use glint::vectors::check_dir;
 use glint::Result;
 use std::path::PathBuf;

@@ -85,12 +85,12 @@ pub fn run(a: EvalArgs) -> Result<i32> {
     };
     let e = Explain::new(&p, x, a.n, nl)?;
     if a.json {
-        println!(
+        outln!(
             "{}",
             serde_json::to_string_pretty(&e).expect("serializable")
         );
     } else {
-        print!("{}", e.to_text());
+        out!("{}", e.to_text());
     }
     Ok(0)
 }

@@ -69,12 +69,12 @@ pub fn run(a: HwArgs) -> Result<i32> {
     let results = hw::run_family(&family, target, &opts)?;
     hw::write_outputs(&a.out, target, &results)?;
     let cached = results.iter().filter(|r| r.cached).count();
-    eprintln!(
+    errln!(
         "glint hw: {} config(s) on {} in {:.1} s ({cached} from the cache)",
         results.len(),
         target.name(),
         t.elapsed().as_secs_f64()
     );
-    println!("{}", a.out.join("hw.md").display());
+    outln!("{}", a.out.join("hw.md").display());
     Ok(0)
 }

@@ -29,6 +29,6 @@ pub fn run(a: MergeArgs) -> Result<i32> {
     }
     let merged = sweep::merge(&states)?;
     write_outputs(&a.out, &merged, t.elapsed().as_secs_f64())?;
-    println!("{}", a.out.join("report.md").display());
+    outln!("{}", a.out.join("report.md").display());
     Ok(0)
 }

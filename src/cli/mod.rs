@@ -3,6 +3,36 @@
 //! different", e.g. `verify` and `check`).
 //!
 //! One file per subcommand: its `clap` arguments and a `run` that calls the library.
+//!
+//! Output goes through `outln!`, `out!` and `errln!`, never `println!`/`eprintln!` (which panic
+//! when the stream is closed or full): like ripgrep, a closed stdout (`| head -1`, EPIPE)
+//! ends glint quietly with status 0; any other write error on stdout (`> /dev/full`) is one
+//! line on stderr and status 2; a failing stderr is ignored (the status still says it).
+
+/// Write a line to stdout through [`out_text`].
+macro_rules! outln {
+    () => {
+        $crate::cli::out_text(format_args!(""), true)
+    };
+    ($($t:tt)*) => {
+        $crate::cli::out_text(format_args!($($t)*), true)
+    };
+}
+
+/// Write text (no newline added) to stdout through [`out_text`].
+macro_rules! out {
+    ($($t:tt)*) => {
+        $crate::cli::out_text(format_args!($($t)*), false)
+    };
+}
+
+/// Write a line to stderr, ignoring a closed or full stderr.
+macro_rules! errln {
+    ($($t:tt)*) => {{
+        use std::io::Write as _;
+        let _ = writeln!(std::io::stderr(), $($t)*);
+    }};
+}
 
 mod bench;
 mod check;
@@ -55,6 +85,30 @@ enum Cmd {
     Hw(hw::HwArgs),
 }
 
+/// Write text (and a newline if `newline`) to stdout and flush it; on a closed pipe exit 0,
+/// on any other error print one line on stderr and exit 2.
+pub fn out_text(args: std::fmt::Arguments, newline: bool) {
+    use std::io::Write;
+    let mut o = std::io::stdout().lock();
+    let r = o
+        .write_fmt(args)
+        .and_then(|_| o.write_all(if newline { b"\n" } else { b"" }))
+        .and_then(|_| o.flush());
+    if let Err(e) = r {
+        drop(o);
+        stdout_failed(e);
+    }
+}
+
+/// End glint after a failed write to stdout (see the module docs).
+fn stdout_failed(e: std::io::Error) -> ! {
+    if e.kind() == std::io::ErrorKind::BrokenPipe {
+        std::process::exit(0);
+    }
+    errln!("glint: cannot write to stdout: {e}");
+    std::process::exit(2);
+}
+
 /// Run the command line; returns the exit status.
 pub fn main() -> i32 {
     let cli = match Cli::try_parse() {
@@ -82,7 +136,7 @@ pub fn main() -> i32 {
                 .collect();
             let line = para.join(" ");
             let line = line.trim_start_matches("error: ");
-            eprintln!(
+            errln!(
                 "glint: {}",
                 if line.is_empty() {
                     "invalid arguments"
@@ -109,7 +163,7 @@ pub fn main() -> i32 {
     match r {
         Ok(code) => code,
         Err(e) => {
-            eprintln!("glint: {e}");
+            errln!("glint: {e}");
             2
         }
     }

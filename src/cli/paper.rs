@@ -13,6 +13,6 @@ pub struct PaperArgs {
 
 pub fn run(a: PaperArgs) -> Result<i32> {
     glint::paper::write(&a.out).map_err(|e| Error::io(&a.out, e))?;
-    println!("{}", a.out.join("paper.md").display());
+    outln!("{}", a.out.join("paper.md").display());
     Ok(0)
 }

@@ -56,7 +56,7 @@ pub fn run(a: RenderArgs) -> Result<i32> {
     );
     o.write(&a.out)?;
     if !a.quiet {
-        eprintln!(
+        errln!(
             "glint: rendered {}x{} in {:.3} s into {}",
             r.width,
             r.height,

@@ -55,7 +55,7 @@ pub fn run(a: ReportArgs) -> Result<i32> {
     let json = serde_json::to_string(&state).expect("serializable");
     glint::report::write_atomic(&a.out.join(STATE_FILE), &json).map_err(io)?;
     glint::paper::write(&a.out).map_err(io)?;
-    println!(
+    outln!(
         "{} (and report.json, paper.md, paper.json, *.svg) in {:.1} s",
         a.out.join("report.md").display(),
         t.elapsed().as_secs_f64()

@@ -139,6 +139,6 @@ pub fn run(a: SweepArgs) -> Result<i32> {
     let state = sweep::run(&cfgs, &spec, shard, &|k| bar.inc(k))?;
     bar.finish();
     write_outputs(&a.out, &state, t.elapsed().as_secs_f64())?;
-    println!("{}", a.out.join("report.md").display());
+    outln!("{}", a.out.join("report.md").display());
     Ok(0)
 }

@@ -1,14 +1,7 @@
 //! `glint vectors`: write a golden vector set and its manifest.
 
 use clap::Args;
-use std::io::Write;
 
-/// `println!` that ignores a closed stdout (e.g. `| head`) instead of panicking.
-macro_rules! outln {
-    ($($t:tt)*) => {{
-        let _ = writeln!(std::io::stdout(), $($t)*);
-    }};
-}
 use glint::datapath::Config;
 use glint::vectors::{write_set, Spec, VecFormat};
 use glint::Result;

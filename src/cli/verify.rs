@@ -1,14 +1,7 @@
 //! `glint verify`: compare a testbench's results with a golden set.
 
 use clap::Args;
-use std::io::Write;
 
-/// `println!` that ignores a closed stdout (e.g. `| head`) instead of panicking.
-macro_rules! outln {
-    ($($t:tt)*) => {{
-        let _ = writeln!(std::io::stdout(), $($t)*);
-    }};
-}
 use glint::vectors::{verify, DutFields};
 use glint::Result;
 use std::path::PathBuf;
