@@ -30,7 +30,7 @@ pub fn run(a: MergeArgs) -> Result<i32> {
     check_shard_set(&states.iter().map(|s| s.shard).collect::<Vec<_>>())?;
     let merged = sweep::merge(&states)?;
     write_outputs(&a.out, &merged, t.elapsed().as_secs_f64())?;
-    println!("{}", a.out.join("report.md").display());
+    outln!("{}", a.out.join("report.md").display());
     Ok(0)
 }
 
