@@ -31,15 +31,9 @@ fn random_config(s: &mut u64, max_w: u64) -> Config {
     let sq: Vec<u32> = (0..4).map(|_| w()).collect();
     let mut c = Config::uniform("r", f_in, Round::Trunc, Model::Phong, CoefSource::Paper);
     let mut r = || Round::ALL[(lcg(s) % 5) as usize];
-    c.mul = StageSpec {
-        frac: mul,
-        round: r(),
-    };
+    c.mul = StageSpec::new(mul, r());
     for (k, st) in c.square.iter_mut().enumerate() {
-        *st = StageSpec {
-            frac: sq[k],
-            round: r(),
-        };
+        *st = StageSpec::new(sq[k], r());
     }
     c.coef_mul = None;
     c

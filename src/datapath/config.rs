@@ -121,7 +121,9 @@ pub struct InputSpec {
     pub frac: u32,
 }
 
-/// A rounding stage: its output fraction bits and rounding mode.
+/// A rounding stage: its output fraction bits and rounding mode; a squaring stage may also
+/// truncate its partial-product matrix (`truncate`, `compensation`, see "Truncated squarers"
+/// in `docs/datapath.md`). Absent keys stay absent when the config is written back.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct StageSpec {
@@ -131,6 +133,121 @@ pub struct StageSpec {
     /// Rounding (default `trunc`).
     #[serde(default)]
     pub round: Round,
+    /// Squarings only: the lowest columns of the folded square dropped (default 0).
+    #[serde(
+        default,
+        deserialize_with = "opt_truncate",
+        skip_serializing_if = "Option::is_none"
+    )]
+    pub truncate: Option<u32>,
+    /// Squarings only: the compensation added before the rounding (default `mean`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub compensation: Option<Compensation>,
+}
+
+impl StageSpec {
+    /// An exact (untruncated) stage.
+    ///
+    /// ```
+    /// let s = glint::datapath::StageSpec::new(12, glint::format::Round::HalfUp);
+    /// assert_eq!((s.frac, s.truncate, s.compensation), (12, None, None));
+    /// ```
+    pub fn new(frac: u32, round: Round) -> StageSpec {
+        StageSpec {
+            frac,
+            round,
+            truncate: None,
+            compensation: None,
+        }
+    }
+
+    /// The number of truncated columns (0 when not given).
+    pub fn truncate(&self) -> u32 {
+        self.truncate.unwrap_or(0)
+    }
+}
+
+/// The largest truncation any squaring can have (`2·48 − 4`; the real limit `2P − F` is
+/// checked against the stage's formats when the config is loaded).
+pub const MAX_TRUNCATE: u32 = 2 * MAX_FRAC - MIN_FRAC;
+
+fn opt_truncate<'de, D: Deserializer<'de>>(d: D) -> std::result::Result<Option<u32>, D::Error> {
+    ranged(d, 0, MAX_TRUNCATE, "truncation").map(Some)
+}
+
+/// The compensation constant of a truncated squarer: an integer (raw, in units of 2^−2P),
+/// `"none"` (0) or `"mean"` (the expected value of the dropped bits, see `docs/datapath.md`).
+///
+/// ```
+/// use glint::datapath::Compensation;
+/// let c: Compensation = serde_json::from_str("\"mean\"").unwrap();
+/// assert_eq!(c, Compensation::Mean);
+/// assert_eq!(serde_json::from_str::<Compensation>("12").unwrap(), Compensation::Const(12));
+/// assert_eq!(serde_json::to_string(&Compensation::None).unwrap(), "\"none\"");
+/// assert!(serde_json::from_str::<Compensation>("\"avg\"").is_err());
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Compensation {
+    /// C = 0.
+    None,
+    /// The rounded expectation of the dropped bits.
+    Mean,
+    /// A given raw constant.
+    Const(u128),
+}
+
+impl Compensation {
+    /// The config name (`none`, `mean` or the decimal constant).
+    pub fn name(&self) -> String {
+        match self {
+            Compensation::None => "none".into(),
+            Compensation::Mean => "mean".into(),
+            Compensation::Const(c) => c.to_string(),
+        }
+    }
+}
+
+impl Serialize for Compensation {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> std::result::Result<S::Ok, S::Error> {
+        match self {
+            Compensation::Const(c) => s.serialize_u128(*c),
+            other => s.serialize_str(&other.name()),
+        }
+    }
+}
+
+impl<'de> Deserialize<'de> for Compensation {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> std::result::Result<Self, D::Error> {
+        struct V;
+        impl serde::de::Visitor<'_> for V {
+            type Value = Compensation;
+            fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+                f.write_str("a compensation: \"none\", \"mean\" or a non-negative integer")
+            }
+            fn visit_u64<E: serde::de::Error>(self, v: u64) -> std::result::Result<Self::Value, E> {
+                Ok(Compensation::Const(v as u128))
+            }
+            fn visit_u128<E: serde::de::Error>(
+                self,
+                v: u128,
+            ) -> std::result::Result<Self::Value, E> {
+                Ok(Compensation::Const(v))
+            }
+            fn visit_str<E: serde::de::Error>(
+                self,
+                v: &str,
+            ) -> std::result::Result<Self::Value, E> {
+                match v {
+                    "none" => Ok(Compensation::None),
+                    "mean" => Ok(Compensation::Mean),
+                    _ => Err(E::custom(format!(
+                        "unknown compensation '{v}' (allowed: none, mean, or an integer)"
+                    ))),
+                }
+            }
+        }
+        d.deserialize_any(V)
+    }
 }
 
 /// The N·L multiply of the "modified" models: the N·L input's fraction bits, and the product's.
@@ -245,6 +362,23 @@ pub fn parse_json<T: serde::de::DeserializeOwned>(text: &str) -> std::result::Re
     Ok(v)
 }
 
+/// " at line L column C" of the `nth` key `"key"` of `text` (0-based), or "" if not found.
+fn locate(text: &str, key: &str, nth: usize) -> String {
+    let pat = format!("\"{key}\"");
+    let hit = text
+        .match_indices(&pat)
+        .filter(|(i, _)| text[i + pat.len()..].trim_start().starts_with(':'));
+    match hit.map(|(i, _)| i).nth(nth) {
+        Some(i) => {
+            let before = &text[..i];
+            let line = before.matches('\n').count() + 1;
+            let col = i - before.rfind('\n').map_or(0, |j| j + 1) + 1;
+            format!(" at line {line} column {col}")
+        }
+        None => String::new(),
+    }
+}
+
 /// The names of the built-in presets.
 pub const PRESETS: [&str; 4] = ["q8", "q12", "q16", "q24"];
 
@@ -258,7 +392,7 @@ impl Config {
     /// assert!(c.square.iter().all(|s| s.frac == 10 && s.round == Round::HalfEven));
     /// ```
     pub fn uniform(name: &str, frac: u32, round: Round, model: Model, coef: CoefSource) -> Config {
-        let st = StageSpec { frac, round };
+        let st = StageSpec::new(frac, round);
         Config {
             name: name.to_string(),
             model,
@@ -312,7 +446,7 @@ impl Config {
     /// Unknown keys, bad names and out-of-range widths are errors with line and column.
     pub fn from_json(text: &str, origin: &str) -> Result<Config> {
         let c = parse_json::<Config>(text).map_err(|e| Error::config(origin, e))?;
-        c.check(origin)?;
+        c.check(origin, text)?;
         Ok(c)
     }
 
@@ -336,8 +470,54 @@ impl Config {
         Config::from_json(&text, spec)
     }
 
-    /// Checks across fields that serde cannot express.
-    fn check(&self, origin: &str) -> Result<()> {
+    /// Checks across fields that serde cannot express; `text` is the JSON the config was read
+    /// from, to give the line and column of an offending key.
+    fn check(&self, origin: &str, text: &str) -> Result<()> {
+        if self.mul.truncate.is_some() || self.mul.compensation.is_some() {
+            let key = if self.mul.truncate.is_some() {
+                "truncate"
+            } else {
+                "compensation"
+            };
+            return Err(Error::config(
+                origin,
+                format!(
+                    "mul.{key}: only the squarings can be truncated{}",
+                    locate(text, key, 0)
+                ),
+            ));
+        }
+        let (mut nth_t, mut nth_c) = (0, 0);
+        let mut p = self.mul.frac;
+        for (k, s) in self.square.iter().enumerate() {
+            let t = s.truncate();
+            let tmax = (2 * p).saturating_sub(s.frac);
+            if t > tmax {
+                return Err(Error::config(
+                    origin,
+                    format!(
+                        "square[{k}].truncate: {t} is out of range (allowed 0..={tmax}: 2·{p} − {}, only bits the rounding drops){}",
+                        s.frac,
+                        locate(text, "truncate", nth_t)
+                    ),
+                ));
+            }
+            if let Some(Compensation::Const(c)) = s.compensation {
+                let cmax = (1u128 << (p + 1)) - 1;
+                if c > cmax {
+                    return Err(Error::config(
+                        origin,
+                        format!(
+                            "square[{k}].compensation: {c} is out of range (allowed 0..={cmax} = 2^({p}+1) − 1, \"none\" or \"mean\"){}",
+                            locate(text, "compensation", nth_c)
+                        ),
+                    ));
+                }
+            }
+            nth_t += s.truncate.is_some() as usize;
+            nth_c += s.compensation.is_some() as usize;
+            p = s.frac;
+        }
         if self.nl.is_some() && !self.model.uses_nl() {
             return Err(Error::config(
                 origin,

@@ -14,12 +14,15 @@ mod hard;
 mod pipeline;
 pub mod stage;
 
-pub use bound::rounding_error;
+pub use bound::{rounding_error, truncation_error};
 pub use coef::{coef_f64, CoefForm, Coefficient, N_COUNT, N_MAX, N_MIN, SAFE_MAX_INPUT_FRAC};
 pub use config::{
-    parse_json, CoefMulSpec, CoefSource, Config, InputSpec, NlSpec, StageSpec, PRESETS,
+    parse_json, CoefMulSpec, CoefSource, Compensation, Config, InputSpec, NlSpec, StageSpec,
+    MAX_TRUNCATE, PRESETS,
 };
 pub use energy::{albedo_of_sum, energy_weight, ENERGY_WEIGHT_FRAC};
 pub use explain::{quantize_unit, Bits, Explain, F64Refs, StageOut};
 pub use hard::{square_tie_operands, tie_operands, HardCase, HardClass, TIE_NS};
-pub use pipeline::{CoefStage, NlStage, Pipeline, Requant, StageInfo, StageKind, Tap, Trace};
+pub use pipeline::{
+    CoefStage, NlStage, Pipeline, Requant, SqTrunc, StageInfo, StageKind, Tap, Trace,
+};

@@ -2,7 +2,7 @@
 //! resolved once, evaluated one sample at a time with taps or over slices.
 
 use super::coef::{self, Coefficient, N_MAX, N_MIN};
-use super::config::Config;
+use super::config::{Compensation, Config};
 use super::hard::{self, HardCase};
 use super::{bound, energy, stage};
 use crate::error::{Error, Result};
@@ -75,6 +75,39 @@ impl Requant {
     pub fn apply(&self, p: u128) -> u128 {
         let p = p << self.l;
         (p + self.c + ((p >> self.s) & 1) * self.e) >> self.s
+    }
+}
+
+/// A squaring's truncation, resolved: `t` columns dropped, the compensation `c` (raw, in
+/// units of 2^−2P) added before the rounding. `t = 0, c = 0` is the exact square.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct SqTrunc {
+    /// Dropped columns.
+    pub t: u32,
+    /// The resolved compensation constant.
+    pub c: u128,
+}
+
+impl SqTrunc {
+    /// The truncation of a squaring stage `s` whose operand has `p` fraction bits.
+    pub fn new(s: &super::StageSpec, p: u32) -> SqTrunc {
+        let t = s.truncate();
+        let comp = s.compensation.unwrap_or(if t > 0 {
+            Compensation::Mean
+        } else {
+            Compensation::None
+        });
+        let c = match comp {
+            Compensation::None => 0,
+            Compensation::Mean => stage::mean_compensation(p, t),
+            Compensation::Const(c) => c,
+        };
+        SqTrunc { t, c }
+    }
+
+    /// Whether this is the exact square.
+    pub fn is_exact(&self) -> bool {
+        self.t == 0 && self.c == 0
     }
 }
 
@@ -231,6 +264,8 @@ pub struct Pipeline {
     pub f_mul: u32,
     /// The four squarings.
     pub sq: [Requant; 4],
+    /// The four squarings' truncations (all exact unless the config truncates).
+    pub sqt: [SqTrunc; 4],
     /// The N·L multiply, for the modified models.
     pub nl: Option<NlStage>,
     /// The coefficient multiply, when the config has `coef_mul`.
@@ -276,6 +311,12 @@ impl Pipeline {
         let f_mul = cfg.mul.frac;
         let mul = Requant::new(f_in + 4, f_mul, cfg.mul.round);
         let mut prev = f_mul;
+        let sqt = cfg.square.map(|s| {
+            let t = SqTrunc::new(&s, prev);
+            prev = s.frac;
+            t
+        });
+        prev = f_mul;
         let sq = cfg.square.map(|s| {
             let r = Requant::new(2 * prev, s.frac, s.round);
             prev = s.frac;
@@ -296,6 +337,7 @@ impl Pipeline {
             mul,
             f_mul,
             sq,
+            sqt,
             nl,
             coef: None,
         }
@@ -488,8 +530,8 @@ impl Pipeline {
         let mut s = stage::clamp(m, self.f_mul);
         tap(StageKind::Clamp, s, Format::unsigned(1, self.f_mul));
         let mut f = self.f_mul;
-        for (k, r) in StageKind::SQUARES.into_iter().zip(self.sq) {
-            s = stage::square(s, f, r.to, r.round);
+        for ((k, r), t) in StageKind::SQUARES.into_iter().zip(self.sq).zip(self.sqt) {
+            s = stage::tsquare(s, f, r.to, t.t, t.c, r.round);
             f = r.to;
             tap(k, s, Format::unsigned(1, f));
         }

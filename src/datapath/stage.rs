@@ -54,6 +54,74 @@ pub fn square(s: u128, f_prev: u32, f: u32, round: Round) -> u128 {
     requantize((s * s) as i128, 2 * f_prev, f, round) as u128
 }
 
+/// The dropped part `D_t(a)` of a truncated square: the bits of the folded matrix of
+/// `a`'s `p` fraction bits in the columns below `t` (raw, 2p fraction bits), row by row —
+/// row `j` holds the diagonal bit `a_j·2^(2j)` and the pairs `(a_i ∧ a_j)·2^(i+j+1)`, `i < j`.
+/// `a² = T_t(a) + D_t(a)`.
+///
+/// ```
+/// use glint::datapath::stage::dropped;
+/// assert_eq!(dropped(0b11, 2, 0), 0);
+/// // a = 0b11: diag bits at 2^0, 2^2, pair at 2^1; t = 2 drops 2^0 and 2^1
+/// assert_eq!(dropped(0b11, 2, 2), 3);
+/// assert_eq!(dropped(0b11, 2, 4), 9);
+/// ```
+pub fn dropped(a: u128, p: u32, t: u32) -> u128 {
+    let mut d = 0;
+    for j in 0..p.min(t) {
+        let aj = (a >> j) & 1;
+        if 2 * j < t {
+            d += aj << (2 * j);
+        }
+        // pairs i < j with i + j + 1 < t: i < min(j, t − 1 − j)
+        let w = j.min(t - 1 - j);
+        d += aj * ((a & ((1u128 << w) - 1)) << (j + 1));
+    }
+    d
+}
+
+/// The `"mean"` compensation of a squarer of `p` fraction bits truncated by `t` columns:
+/// `E4` (four times the expectation of the dropped bits for uniform independent bits),
+/// rounded to a multiple of 2^t, capped at 2^(p+1) − 1.
+///
+/// ```
+/// use glint::datapath::stage::mean_compensation;
+/// assert_eq!(mean_compensation(8, 0), 0);
+/// // t = 6: E4 = 2 + 8 + 32 (diagonal) + 4 + 8 + 16 + 32 + 16 + 32 (pairs) = 150,
+/// // C = 64·⌊(150 + 128)/256⌋ = 64 (the expectation 37.5 is nearer 64 than 0)
+/// assert_eq!(mean_compensation(8, 6), 64);
+/// ```
+pub fn mean_compensation(p: u32, t: u32) -> u128 {
+    let mut e4: u128 = 0;
+    for i in 0..p {
+        if 2 * i < t {
+            e4 += 1 << (2 * i + 1);
+        }
+        for j in i + 1..p {
+            if i + j + 1 < t {
+                e4 += 1 << (i + j + 1);
+            }
+        }
+    }
+    let c = ((e4 + (1u128 << (t + 1))) >> (t + 2)) << t;
+    c.min((1u128 << (p + 1)) - 1)
+}
+
+/// A truncated squaring (`tsquare` of `docs/datapath.md`): 1.0 stays 1.0, any other `a`
+/// becomes `round(T_t(a) + C)` from `2p` to `f` fraction bits. `t = 0, c = 0` is [`square`].
+///
+/// ```
+/// use glint::{datapath::stage::{square, tsquare}, format::Round};
+/// assert_eq!(tsquare(200, 8, 8, 0, 0, Round::Trunc), square(200, 8, 8, Round::Trunc));
+/// assert_eq!(tsquare(256, 8, 8, 8, 300, Round::Ceil), 256);
+/// ```
+pub fn tsquare(a: u128, p: u32, f: u32, t: u32, c: u128, round: Round) -> u128 {
+    if a == 1u128 << p {
+        return 1u128 << f;
+    }
+    requantize((a * a - dropped(a, p, t) + c) as i128, 2 * p, f, round) as u128
+}
+
 /// `nl`: a·b with `fa + fb` fraction bits rounded to `f` (no overflow: both are ≤ 1.0).
 ///
 /// ```

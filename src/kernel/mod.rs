@@ -33,6 +33,7 @@ pub mod hex {
 use crate::datapath::Pipeline;
 use narrow::{
     EvalConsts, Lane, LobeConsts, COEF_LINEAR, COEF_NONE, COEF_TABLE, RM_ADD, RM_TIE, RM_TRUNC,
+    RM_TSQ,
 };
 
 /// A code path of the kernel: the instruction set the loops were compiled for.
@@ -136,6 +137,7 @@ impl<X: Lane, L: Lane> Job for NarrowLobe<'_, X, L> {
     fn run(self) {
         let (k, x, n, l) = (self.k, self.x, self.n, self.lobe);
         match (k.left_shifts(), k.mode()) {
+            (_, RM_TSQ) => narrow::lobe_loop::<X, L, true, RM_TSQ>(k, x, n, l),
             (false, RM_TRUNC) => narrow::lobe_loop::<X, L, false, RM_TRUNC>(k, x, n, l),
             (false, RM_ADD) => narrow::lobe_loop::<X, L, false, RM_ADD>(k, x, n, l),
             (false, _) => narrow::lobe_loop::<X, L, false, RM_TIE>(k, x, n, l),
@@ -159,6 +161,7 @@ impl<X: Lane, O: Lane, const NL: bool, const COEF: u8> Job for NarrowEval<'_, X,
     fn run(self) {
         let (k, e, x, n, nl, l, o) = (self.k, self.e, self.x, self.n, self.nl, self.lobe, self.out);
         match (k.left_shifts(), k.mode()) {
+            (_, RM_TSQ) => narrow::eval_loop::<X, O, NL, COEF, true, RM_TSQ>(k, e, x, n, nl, l, o),
             (false, RM_TRUNC) => {
                 narrow::eval_loop::<X, O, NL, COEF, false, RM_TRUNC>(k, e, x, n, nl, l, o)
             }
@@ -181,7 +184,11 @@ struct WideLobe<'a> {
 impl Job for WideLobe<'_> {
     #[inline(always)]
     fn run(self) {
-        wide::lobe_loop(self.p, self.x, self.n, self.lobe)
+        if wide::truncates(self.p) {
+            wide::lobe_loop::<true>(self.p, self.x, self.n, self.lobe)
+        } else {
+            wide::lobe_loop::<false>(self.p, self.x, self.n, self.lobe)
+        }
     }
 }
 
@@ -197,7 +204,12 @@ struct WideEval<'a, const NL: bool, const COEF: bool> {
 impl<const NL: bool, const COEF: bool> Job for WideEval<'_, NL, COEF> {
     #[inline(always)]
     fn run(self) {
-        wide::eval_loop::<NL, COEF>(self.p, self.x, self.n, self.nl, self.lobe, self.out)
+        let (p, x, n, nl, l, o) = (self.p, self.x, self.n, self.nl, self.lobe, self.out);
+        if wide::truncates(p) {
+            wide::eval_loop::<NL, COEF, true>(p, x, n, nl, l, o)
+        } else {
+            wide::eval_loop::<NL, COEF, false>(p, x, n, nl, l, o)
+        }
     }
 }
 

@@ -93,6 +93,52 @@ pub(crate) const RM_ADD: u8 = 1;
 /// The constant and the half-even tie bit.
 pub(crate) const RM_TIE: u8 = 2;
 
+/// Everything of [`RM_TIE`], and some squarer is truncated ([`Tq`]).
+pub(crate) const RM_TSQ: u8 = 3;
+
+/// A truncated squarer on u64: `a² − D_t(a) + c` before the rounding, row by row (row `j`:
+/// the diagonal bit `diag[j]` and the pairs `(a & mask[j]) << (j + 1)`, both times `a_j`),
+/// 1.0 kept exact.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Tq {
+    rows: u32,
+    c: u64,
+    one: u32,
+    one_out: u32,
+    diag: [u64; 32],
+    mask: [u32; 32],
+}
+
+impl Tq {
+    fn new(p: u32, f: u32, t: u32, c: u128) -> Tq {
+        let rows = p.min(t);
+        let (mut diag, mut mask) = ([0u64; 32], [0u32; 32]);
+        for j in 0..rows {
+            diag[j as usize] = if 2 * j < t { 1u64 << (2 * j) } else { 0 };
+            mask[j as usize] = (1u32 << j.min(t - 1 - j)) - 1;
+        }
+        Tq {
+            rows,
+            c: c as u64,
+            one: 1u32 << p,
+            one_out: 1u32 << f,
+            diag,
+            mask,
+        }
+    }
+
+    /// The value rounded in place of `a²` (`a < 1.0`).
+    #[inline(always)]
+    fn pre(&self, a: u32) -> u64 {
+        let mut d = 0u64;
+        for j in 0..self.rows as usize {
+            let aj = ((a >> j) & 1) as u64;
+            d += aj * (self.diag[j] + (((a & self.mask[j]) as u64) << (j + 1)));
+        }
+        a as u64 * a as u64 - d + self.c
+    }
+}
+
 /// How the coefficient is formed in the narrow eval loop.
 pub(crate) const COEF_NONE: u8 = 0;
 /// `c(n) = a·n + b`.
@@ -107,6 +153,9 @@ pub(crate) struct LobeConsts {
     mul: Rq,
     one_mul: u64,
     sq: [Rq; 4],
+    /// The truncated squarers (all `rows = 0, c = 0` when none is).
+    tq: [Tq; 4],
+    truncated: bool,
 }
 
 impl LobeConsts {
@@ -124,11 +173,20 @@ impl LobeConsts {
             sq[k] = Rq::new(r, 1u128 << (2 * prev))?;
             prev = r.to;
         }
+        let mut prev = p.f_mul;
+        let tq = std::array::from_fn(|k| {
+            let (r, t) = (p.sq[k], p.sqt[k]);
+            let q = Tq::new(prev, r.to, t.t, t.c);
+            prev = r.to;
+            q
+        });
         Some(LobeConsts {
             one_in: 1u32 << p.f_in,
             mul,
             one_mul: 1u64 << p.f_mul,
             sq,
+            tq,
+            truncated: p.sqt.iter().any(|t| !t.is_exact()),
         })
     }
 
@@ -139,6 +197,9 @@ impl LobeConsts {
 
     /// The rounding terms any stage of the chain needs.
     pub(crate) fn mode(&self) -> u8 {
+        if self.truncated {
+            return RM_TSQ;
+        }
         self.sq.iter().map(Rq::mode).fold(self.mul.mode(), u8::max)
     }
 
@@ -148,8 +209,16 @@ impl LobeConsts {
         let d = self.one_in.wrapping_sub(x) as u64;
         let m = self.mul.apply::<LS, RM>(d * n as u64);
         let mut s = self.one_mul.saturating_sub(m) as u32;
-        for r in self.sq {
-            s = r.apply::<LS, RM>(s as u64 * s as u64) as u32;
+        if RM == RM_TSQ {
+            for (r, q) in self.sq.iter().zip(&self.tq) {
+                let a = if s == q.one { 0 } else { s };
+                let y = r.apply::<LS, RM>(q.pre(a)) as u32;
+                s = if s == q.one { q.one_out } else { y };
+            }
+        } else {
+            for r in self.sq {
+                s = r.apply::<LS, RM>(s as u64 * s as u64) as u32;
+            }
         }
         s
     }

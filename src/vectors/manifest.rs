@@ -196,6 +196,12 @@ pub fn rtl_params(
         put(&format!("F_SQ{}", k + 1), s.to.to_string());
         put(&format!("RND_SQ{}", k + 1), s.round.rtl_code().to_string());
     }
+    if p.sqt.iter().any(|t| !t.is_exact()) {
+        for (k, t) in p.sqt.iter().enumerate() {
+            put(&format!("TRUNC_SQ{}", k + 1), t.t.to_string());
+            put(&format!("COMP_SQ{}", k + 1), t.c.to_string());
+        }
+    }
     put("HAS_NL", (p.nl.is_some() as u32).to_string());
     if let Some(s) = &p.nl {
         put("F_NLIN", s.input_frac.to_string());

@@ -27,7 +27,7 @@ pub fn round() -> impl Strategy<Value = Round> {
 
 /// A stage with a width in `lo..=hi` and any rounding.
 pub fn stage(lo: u32, hi: u32) -> impl Strategy<Value = StageSpec> {
-    (lo..=hi, round()).prop_map(|(frac, round)| StageSpec { frac, round })
+    (lo..=hi, round()).prop_map(|(frac, round)| StageSpec::new(frac, round))
 }
 
 /// A random config: every stage its own width (4..=`hi`) and rounding; any model; with or
