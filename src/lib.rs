@@ -21,6 +21,7 @@ pub mod exact;
 pub mod format;
 pub mod hw;
 pub mod kernel;
+pub mod optimize;
 pub mod paper;
 pub mod reference;
 pub mod report;

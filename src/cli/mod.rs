@@ -9,6 +9,7 @@ mod check;
 mod eval;
 mod hw;
 mod merge;
+mod optimize;
 mod paper;
 mod render;
 mod report;
@@ -53,6 +54,8 @@ enum Cmd {
     Check(check::CheckArgs),
     /// Synthesize and place and route the RTL per config: LUTs, Fmax, latency (hw.json, hw.md).
     Hw(hw::HwArgs),
+    /// The cheapest lobe datapath within a target error, proven exhaustively (best.json, proof.json).
+    Optimize(optimize::OptimizeArgs),
 }
 
 /// Run the command line; returns the exit status.
@@ -105,6 +108,7 @@ pub fn main() -> i32 {
         Cmd::Verify(a) => verify::run(a),
         Cmd::Check(a) => check::run(a),
         Cmd::Hw(a) => hw::run(a),
+        Cmd::Optimize(a) => optimize::run(a),
     };
     match r {
         Ok(code) => code,

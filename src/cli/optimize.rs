@@ -1,0 +1,102 @@
+//! `glint optimize`: the cheapest lobe datapath within a target error, with its proof.
+
+use clap::Args;
+use glint::datapath::Pipeline;
+use glint::optimize::{search, Problem};
+use glint::report::write_atomic;
+use glint::sweep::{parse_n_range, parse_roundings};
+use glint::{Error, Result};
+use std::path::PathBuf;
+
+#[derive(Args)]
+pub struct OptimizeArgs {
+    /// Input fraction bits (fixed).
+    #[arg(long)]
+    in_frac: u32,
+    /// Lobe fraction bits (the output, fixed).
+    #[arg(long)]
+    out_frac: u32,
+    /// The target: max |error| ≤ E LSB of 2^-F (1 = faithful).
+    #[arg(long, allow_hyphen_values = true)]
+    target_lsb: f64,
+    /// The exponent range A..=B.
+    #[arg(long, default_value = "16..=1024")]
+    n: String,
+    /// The rounding modes a stage may use (comma-separated).
+    #[arg(long, default_value = "trunc,half-up")]
+    rounding: String,
+    /// Let the squarings truncate their partial products.
+    #[arg(long)]
+    allow_truncation: bool,
+    /// Internal widths searched: F..=F+EXTRA.
+    #[arg(long, default_value_t = 3)]
+    extra: u32,
+    /// Output directory (best.json, proof.json).
+    #[arg(long)]
+    out: PathBuf,
+}
+
+pub fn run(a: OptimizeArgs) -> Result<i32> {
+    let (lo, hi) = parse_n_range(&a.n)?;
+    let pr = Problem {
+        in_frac: a.in_frac,
+        out_frac: a.out_frac,
+        target_lsb: a.target_lsb,
+        n: lo..=hi,
+        roundings: parse_roundings(&a.rounding)?,
+        allow_truncation: a.allow_truncation,
+        extra: a.extra,
+    };
+    pr.check()?;
+    let res = search(&pr, |i, total| {
+        if i % 64 == 0 {
+            eprint!("\rglint optimize: {i}/{total} configs by cost");
+        }
+    })?;
+    eprintln!();
+    let (ok, f) = match res {
+        Ok(f) => (true, f),
+        Err(f) => (false, f),
+    };
+    let (err, x, n) = f.error;
+    if !ok {
+        eprintln!(
+            "glint: no config meets {} LSB; the closest: {} LSB at x code {x}, n {n}: {}",
+            a.target_lsb,
+            err,
+            serde_json::to_string(&f.config).unwrap()
+        );
+        return Ok(1);
+    }
+    std::fs::create_dir_all(&a.out).map_err(|e| Error::io(&a.out, e))?;
+    let mut cfg = f.config.clone();
+    cfg.name = format!("optimize-i{}-f{}-e{}", a.in_frac, a.out_frac, a.target_lsb);
+    let best = serde_json::to_string_pretty(&cfg).unwrap() + "\n";
+    let p = Pipeline::new(&cfg)?;
+    let best_path = a.out.join("best.json");
+    let proof = serde_json::json!({
+        "config": cfg,
+        "cost_bits": f.cost,
+        "target_lsb": a.target_lsb,
+        "n": [lo, hi],
+        "samples": ((1u64 << p.f_in) + 1) * (hi - lo + 1) as u64,
+        "max_error_lsb": err,
+        "argmax": {"x_bits": x, "n": n},
+        "replay": format!("glint eval --config {} --n {n} --x-bits {x}", best_path.display()),
+        "swept": f.swept,
+    });
+    write_atomic(&best_path, &best).map_err(|e| Error::io(&best_path, e))?;
+    let proof_path = a.out.join("proof.json");
+    write_atomic(
+        &proof_path,
+        &(serde_json::to_string_pretty(&proof).unwrap() + "\n"),
+    )
+    .map_err(|e| Error::io(&proof_path, e))?;
+    println!(
+        "best: {} bits, max error {err:.4} LSB at x code {x}, n {n} ({} configs swept) -> {}",
+        f.cost,
+        f.swept,
+        best_path.display()
+    );
+    Ok(0)
+}
