@@ -23,6 +23,7 @@ pub mod format;
 pub mod hw;
 pub mod io;
 pub mod kernel;
+pub mod optimize;
 pub mod paper;
 pub mod reference;
 pub mod report;

@@ -39,6 +39,7 @@ mod check;
 mod eval;
 mod hw;
 mod merge;
+mod optimize;
 mod paper;
 mod plan;
 mod render;
@@ -87,6 +88,8 @@ enum Cmd {
     Check(check::CheckArgs),
     /// Synthesize and place and route the RTL per config: LUTs, Fmax, latency (hw.json, hw.md).
     Hw(hw::HwArgs),
+    /// The cheapest lobe datapath within a target error, proven exhaustively (best.json, proof.json).
+    Optimize(optimize::OptimizeArgs),
 }
 
 /// Write text (and a newline if `newline`) to stdout and flush it; on a closed pipe exit 0,
@@ -164,6 +167,7 @@ pub fn main() -> i32 {
         Cmd::Verify(a) => verify::run(a),
         Cmd::Check(a) => check::run(a),
         Cmd::Hw(a) => hw::run(a),
+        Cmd::Optimize(a) => optimize::run(a),
     };
     match r {
         Ok(code) => code,
