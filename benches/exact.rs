@@ -41,7 +41,7 @@ fn exact(c: &mut Criterion) {
                 b.iter(|| {
                     let mut slow = 0u32;
                     for (x, m) in &v {
-                        slow += check(m, r, *x, p.f_in, N).slow as u32;
+                        slow += check(m, r, *x, p.f_in(), N).slow as u32;
                     }
                     black_box(slow)
                 })
@@ -52,7 +52,7 @@ fn exact(c: &mut Criterion) {
             b.iter(|| {
                 let mut z = 0i32;
                 for (x, m) in v.iter().take(LEN / 16) {
-                    z += error_lsb(m.measured(), Reference::CosN, *x, p.f_in, N).signum();
+                    z += error_lsb(m.measured(), Reference::CosN, *x, p.f_in(), N).signum();
                 }
                 black_box(z)
             })

@@ -39,7 +39,7 @@ fn kernel(c: &mut Criterion) {
         let (x, n) = inputs(f);
         for round in [Round::Trunc, Round::HalfEven] {
             let k = Kernel::new(&pipeline(f, round));
-            let id = format!("{f}bit_{}_{}", round.name(), k.isa());
+            let id = format!("{f}bit_{}_{}", round.name(), k.isa().name());
             if k.lobe_is_narrow() {
                 let x32: Vec<u32> = x.iter().map(|&v| v as u32).collect();
                 let mut l = vec![0u32; LEN];

@@ -15,6 +15,7 @@
 //! let lobe = p.lobe_format().to_f64(t.lobe as i128);
 //! assert!((lobe - glint::reference::cs16(0.99, 128.0)).abs() < 1.0 / 2048.0);
 //! ```
+pub mod bisect;
 pub mod datapath;
 pub mod error;
 pub mod exact;
@@ -24,6 +25,7 @@ pub mod kernel;
 pub mod paper;
 pub mod reference;
 pub mod report;
+pub mod rng;
 pub mod scene;
 pub mod sweep;
 pub mod vectors;

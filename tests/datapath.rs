@@ -9,7 +9,7 @@ mod common;
 use common::config;
 
 fn nl_one(p: &Pipeline) -> Option<u64> {
-    p.nl.as_ref().map(|s| 1u64 << s.input_frac)
+    p.nl().map(|s| 1u64 << s.input_frac)
 }
 
 proptest! {
@@ -19,9 +19,9 @@ proptest! {
     #[test]
     fn monotone_in_x(cfg in config(12, false), n in 16u32..=1024, nl_frac in 0.0f64..=1.0) {
         let p = Pipeline::new(&cfg).unwrap();
-        let nl = p.nl.as_ref().map(|s| (nl_frac * (1u64 << s.input_frac) as f64) as u64);
+        let nl = p.nl().map(|s| (nl_frac * (1u64 << s.input_frac) as f64) as u64);
         let mut prev = (0u128, 0u128);
-        for x in 0..=(1u64 << p.f_in) {
+        for x in 0..=(1u64 << p.f_in()) {
             let t = p.eval(x, n, nl).unwrap();
             prop_assert!(t.lobe >= prev.0 && t.out >= prev.1, "x={x:#x} n={n} {cfg:?}");
             prev = (t.lobe, t.out);
@@ -32,10 +32,10 @@ proptest! {
     #[test]
     fn one_and_zero_are_exact(cfg in config(48, false), n in 16u32..=1024, t in 0.0f64..=1.0) {
         let p = Pipeline::new(&cfg).unwrap();
-        let one = 1u64 << p.f_in;
+        let one = 1u64 << p.f_in();
         prop_assert_eq!(p.eval(one, n, nl_one(&p)).unwrap().lobe, 1u128 << cfg.square[3].frac);
         // smallest d with n·d >= 16 exactly: d = ceil(16·2^F / n); any x at or below 1 − d
-        let dmin = (16u128 << p.f_in).div_ceil(n as u128);
+        let dmin = (16u128 << p.f_in()).div_ceil(n as u128);
         if dmin <= one as u128 {
             let x = ((one as u128 - dmin) as f64 * t) as u64;
             prop_assert_eq!(p.eval(x, n, nl_one(&p)).unwrap().lobe, 0);
@@ -46,9 +46,9 @@ proptest! {
     #[test]
     fn n16_is_x_to_the_16th(cfg in config(48, false), xf in 0.0f64..=1.0) {
         let p = Pipeline::new(&cfg).unwrap();
-        let x = (xf * (1u64 << p.f_in) as f64) as u64;
+        let x = (xf * (1u64 << p.f_in()) as f64) as u64;
         let t = p.eval(x, 16, nl_one(&p)).unwrap();
-        let xv = x as f64 / (1u64 << p.f_in) as f64;
+        let xv = x as f64 / (1u64 << p.f_in()) as f64;
         let lobe = p.lobe_format().to_f64(t.lobe as i128);
         let err = (lobe - xv.powi(16)).abs();
         prop_assert!(err <= p.lobe_error_bound() + 1e-15, "err {err} bound {}", p.lobe_error_bound());
@@ -58,9 +58,9 @@ proptest! {
     #[test]
     fn lobe_within_bound(cfg in config(48, false), xf in 0.9f64..=1.0, n in 16u32..=1024) {
         let p = Pipeline::new(&cfg).unwrap();
-        let x = (xf * (1u64 << p.f_in) as f64) as u64;
+        let x = (xf * (1u64 << p.f_in()) as f64) as u64;
         let t = p.eval(x, n, nl_one(&p)).unwrap();
-        let xv = x as f64 / (1u64 << p.f_in) as f64;
+        let xv = x as f64 / (1u64 << p.f_in()) as f64;
         let err = (p.lobe_format().to_f64(t.lobe as i128) - reference::cs16(xv, n as f64)).abs();
         prop_assert!(err <= p.lobe_error_bound() + 1e-13, "err {err} bound {}", p.lobe_error_bound());
     }
@@ -86,11 +86,11 @@ fn only_requested_stages_exist() {
     let mut c = Config::preset("q12").unwrap();
     c.model = Model::BlinnPhongModified;
     let p = Pipeline::new(&c).unwrap();
-    assert!(p.nl.is_some() && p.coef.is_some());
+    assert!(p.nl().is_some() && p.coef().is_some());
     assert_eq!(p.stages().len(), 9);
     c.coef_mul = None;
     let p = Pipeline::new(&c).unwrap();
-    assert!(p.coef.is_none());
+    assert!(p.coef().is_none());
     assert_eq!(p.stages().last().unwrap().kind.name(), "nl");
     // a tap per existing stage
     let t = p.eval(1000, 100, Some(4096)).unwrap();
@@ -156,21 +156,21 @@ fn stage_product(
     match st[k].kind {
         Mul => (
             t.taps[0].bits * n as u128,
-            p.f_in + 4 - st[k].format.frac.min(p.f_in + 4),
+            p.f_in() + 4 - st[k].format.frac.min(p.f_in() + 4),
         ),
         Sq1 | Sq2 | Sq3 | Sq4 => (
             prev * prev,
             (2 * prev_frac).saturating_sub(st[k].format.frac),
         ),
         Nl => {
-            let s = p.nl.unwrap();
+            let s = *p.nl().unwrap();
             (
                 prev * nl.unwrap() as u128,
                 (prev_frac + s.input_frac).saturating_sub(s.frac),
             )
         }
         Coef => {
-            let c = p.coef.as_ref().unwrap();
+            let c = p.coef().unwrap();
             (
                 prev * c.coef.raw(n),
                 (prev_frac + c.coef.format.frac).saturating_sub(c.out.frac),
@@ -201,7 +201,7 @@ proptest! {
             }
         }
         // mul ties exist whenever bits are dropped and n is odd (n = 17 is searched)
-        if p.mul.s > 0 {
+        if p.mul().s > 0 {
             prop_assert!(hard.iter().any(|c| c.class == HardClass::Tie(StageKind::Mul)));
         }
     }
@@ -213,7 +213,7 @@ fn hard_cases_cover_corners_and_clamp_edges() {
     for name in PRESETS {
         let p = Pipeline::new(&Config::preset(name).unwrap()).unwrap();
         let h = p.hard_cases();
-        let one = 1u64 << p.f_in;
+        let one = 1u64 << p.f_in();
         for n in [16u16, 17, 1023, 1024] {
             for x in [0, 1, one - 1, one] {
                 assert!(h

@@ -10,15 +10,8 @@ use glint::exact::{
 };
 use glint::format::Round;
 use glint::reference::Model;
+use glint::rng::SplitMix64;
 use num_bigint::BigInt;
-
-fn splitmix(state: &mut u64) -> u64 {
-    *state = state.wrapping_add(0x9E37_79B9_7F4A_7C15);
-    let mut z = *state;
-    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-    z ^ (z >> 31)
-}
 
 fn pipeline(f: u32, model: Model) -> Pipeline {
     let c = Config::uniform(
@@ -58,15 +51,15 @@ fn pow_dec(b: u128, e: u32) -> String {
 #[test]
 fn references_match_schoolbook_integers() {
     // v · 2^den must be the integer B^16 (cs_16) or k^n (x^n), written in decimal
-    let mut rng = 7u64;
+    let mut rng = SplitMix64::new(7u64);
     for f in [4u32, 5, 7, 8, 11, 16, 24, 33, 48] {
         let one = 1u64 << f;
         for _ in 0..40 {
-            let n = 16 + (splitmix(&mut rng) % 1009) as u32;
-            let k = match splitmix(&mut rng) % 3 {
-                0 => one - splitmix(&mut rng) % (one / 8 + 1),
-                1 => splitmix(&mut rng) % (one + 1),
-                _ => one - (splitmix(&mut rng) % 3),
+            let n = 16 + (rng.next_u64() % 1009) as u32;
+            let k = match rng.next_u64() % 3 {
+                0 => one - rng.next_u64() % (one / 8 + 1),
+                1 => rng.next_u64() % (one + 1),
+                _ => one - (rng.next_u64() % 3),
             };
             let n_small = n.min(200); // keep the schoolbook powers small
             let c = cos_n(k, f, n_small);
@@ -123,10 +116,10 @@ fn lobe_errors_match_i128_arithmetic() {
 /// The samples of one width: the hard cases, x = 0, 1 LSB, 1 − 1 LSB, 1, both codes of every
 /// n's clamp edge (where B crosses 0), and seeded random codes (half of them near x = 1).
 fn samples(p: &Pipeline, seed: u64, random: usize) -> Vec<(u64, u32)> {
-    let f = p.f_in;
+    let f = p.f_in();
     let one = 1u64 << f;
     let mut v: Vec<(u64, u32)> = p.hard_cases().iter().map(|c| (c.x, c.n as u32)).collect();
-    let mut rng = seed ^ f as u64;
+    let mut rng = SplitMix64::new(seed ^ f as u64);
     for n in [16u32, 17, 100, 511, 512, 1000, 1023, 1024] {
         for k in [0, 1, one - 1, one] {
             v.push((k, n));
@@ -146,11 +139,11 @@ fn samples(p: &Pipeline, seed: u64, random: usize) -> Vec<(u64, u32)> {
         }
     }
     for i in 0..random {
-        let n = 16 + (splitmix(&mut rng) % 1009) as u32;
+        let n = 16 + (rng.next_u64() % 1009) as u32;
         let k = if i % 2 == 0 {
-            splitmix(&mut rng) % (one + 1)
+            rng.next_u64() % (one + 1)
         } else {
-            one - splitmix(&mut rng) % (one.min(1 << 12) + 1)
+            one - rng.next_u64() % (one.min(1 << 12) + 1)
         };
         v.push((k, n));
     }
@@ -167,9 +160,9 @@ fn f64_references_within_the_proven_bounds_at_every_width() {
         let mut ratio = [0f64; 4];
         let mut ratio_at = [0f64; 4];
         let mut worst_lsb = [0f64; 4];
-        let mut rng = 99u64 ^ f as u64;
+        let mut rng = SplitMix64::new(99u64 ^ f as u64);
         for &(k, n) in &s {
-            let steps = 1 + (splitmix(&mut rng) % 63) as u32;
+            let steps = 1 + (rng.next_u64() % 63) as u32;
             let forms = [
                 F64Form::Cs16,
                 F64Form::CosNExpLn { steps: 0 },
@@ -248,16 +241,16 @@ fn fast_check_agrees_with_big_integers() {
     for f in [4u32, 8, 12, 16, 20, 24, 31, 32, 40, 47, 48] {
         for (mi, &model) in models.iter().enumerate() {
             let p = pipeline(f, model);
-            let mut rng = 0x5EED ^ ((f as u64) << 8) ^ mi as u64;
+            let mut rng = SplitMix64::new(0x5EED ^ ((f as u64) << 8) ^ mi as u64);
             let s = samples(&p, 3, 300);
             let step = s.len() / if f >= 40 { 400 } else { 1200 };
             for (k, n) in s.into_iter().step_by(step.max(1)) {
-                let nl = p.nl.as_ref().map(|st| {
+                let nl = p.nl().map(|st| {
                     let one = 1u64 << st.input_frac;
-                    if splitmix(&mut rng) & 1 == 0 {
+                    if rng.next_u64() & 1 == 0 {
                         one
                     } else {
-                        splitmix(&mut rng) % (one + 1)
+                        rng.next_u64() % (one + 1)
                     }
                 });
                 let smp = Sample { x: k, n, nl };
@@ -287,12 +280,12 @@ fn fast_check_agrees_with_big_integers() {
 #[test]
 fn enclosures_hold_and_are_tight() {
     // lo ≤ exact ≤ hi and hi − lo ≤ 2^−118 · exact, over widths, exponents and references
-    let mut rng = 0xE1C0;
+    let mut rng = SplitMix64::new(0xE1C0);
     for f in [4u32, 9, 16, 23, 32, 41, 48] {
         let one = 1u64 << f;
         for _ in 0..60 {
-            let n = 16 + (splitmix(&mut rng) % 1009) as u32;
-            let k = one - splitmix(&mut rng) % (one / 4 + 1);
+            let n = 16 + (rng.next_u64() % 1009) as u32;
+            let k = one - rng.next_u64() % (one / 4 + 1);
             for which in [glint::exact::Reference::Cs16, glint::exact::Reference::CosN] {
                 let (lo, hi) = glint::exact::enclosure(which, k, f, n);
                 let e = reference(which, k, f, n);
@@ -337,17 +330,17 @@ fn fast_check_decides_exact_ties() {
     assert!(!c.class.exact && !c.class.faithful);
 }
 
-fn random_dyadic(rng: &mut u64) -> Dyadic {
-    let limbs = 1 + splitmix(rng) % 40;
+fn random_dyadic(rng: &mut SplitMix64) -> Dyadic {
+    let limbs = 1 + rng.next_u64() % 40;
     let mut num = BigInt::from(0);
     for _ in 0..limbs {
-        num = (num << 64) + BigInt::from(splitmix(rng));
+        num = (num << 64) + BigInt::from(rng.next_u64());
     }
-    num >>= splitmix(rng) % 64;
-    if splitmix(rng) & 1 == 0 {
+    num >>= rng.next_u64() % 64;
+    if rng.next_u64() & 1 == 0 {
         num = -num;
     }
-    let exp = (splitmix(rng) % 6000) as i64 - 3000;
+    let exp = (rng.next_u64() % 6000) as i64 - 3000;
     Dyadic::new(num, exp)
 }
 
@@ -384,7 +377,7 @@ fn within_half_unit(v: &Dyadic, m: &BigInt, p: i64) -> bool {
 
 #[test]
 fn printing_round_trips() {
-    let mut rng = 0xD1CE;
+    let mut rng = SplitMix64::new(0xD1CE);
     for _ in 0..400 {
         let v = random_dyadic(&mut rng);
         // the fraction parses back to the same value
@@ -410,7 +403,7 @@ fn printing_round_trips() {
     }
     // every f64 bit pattern class: exact in and out, subnormals and signs included
     for _ in 0..20000 {
-        let x = f64::from_bits(splitmix(&mut rng));
+        let x = f64::from_bits(rng.next_u64());
         if x.is_finite() {
             assert_eq!(Dyadic::from_f64(x).unwrap().to_f64().to_bits(), x.to_bits());
         }

@@ -33,15 +33,15 @@ impl Rng {
 /// The hard cases first (x = 0, 1 LSB, 1 − 1 LSB, 1; n = 16, 17, 1023, 1024; codes either side
 /// of m = 1), then random inputs, `len` in all.
 fn inputs(p: &Pipeline, len: usize, seed: u64) -> (Vec<u64>, Vec<u16>, Vec<u64>) {
-    let one = 1u64 << p.f_in;
-    let nl_one = p.nl.as_ref().map_or(1, |s| 1u64 << s.input_frac);
+    let one = 1u64 << p.f_in();
+    let nl_one = p.nl().map_or(1, |s| 1u64 << s.input_frac);
     let mut hard = Vec::new();
     for n in [16u32, 17, 1023, 1024, 100] {
         for x in [0, 1, one - 1, one] {
             hard.push((x, n));
         }
         // m = n·d/16 >= 1 exactly when d >= dmin
-        let dmin = (16u64 << p.f_in).div_ceil(n as u64);
+        let dmin = (16u64 << p.f_in()).div_ceil(n as u64);
         for dd in [-2i64, -1, 0, 1, 2] {
             let d = dmin as i64 + dd;
             if (0..=one as i64).contains(&d) {
@@ -96,7 +96,7 @@ fn kernels(p: &Pipeline, test: &'static str) -> Vec<(Isa, Kernel)> {
 /// Check every available ISA and entry point against `Pipeline::eval`.
 fn check(p: &Pipeline, len: usize, seed: u64) -> Result<(), TestCaseError> {
     let (x, n, nl) = inputs(p, len, seed);
-    let has_nl = p.nl.is_some();
+    let has_nl = p.nl().is_some();
     let want: Vec<(u128, u128)> = (0..len)
         .map(|i| {
             let t = p.eval(x[i], n[i] as u32, has_nl.then_some(nl[i])).unwrap();
@@ -104,7 +104,7 @@ fn check(p: &Pipeline, len: usize, seed: u64) -> Result<(), TestCaseError> {
         })
         .collect();
     for (isa, k) in kernels(p, "kernel entry points vs Pipeline::eval") {
-        prop_assert_eq!(k.isa(), isa.name());
+        prop_assert_eq!(k.isa(), isa);
         let mut lobe = vec![u64::MAX; len];
         k.lobe(&x, &n, &mut lobe);
         let (mut l2, mut out) = (vec![u64::MAX; len], vec![u64::MAX; len]);
@@ -220,7 +220,7 @@ fn narrow_exactly_up_to_31_bits() {
 fn detected_isa_is_the_default() {
     let p = Pipeline::new(&Config::preset("q16").unwrap()).unwrap();
     assert!(Isa::detect().is_available());
-    assert_eq!(Kernel::new(&p).isa(), Isa::detect().name());
+    assert_eq!(Kernel::new(&p).isa(), Isa::detect());
     assert!(Kernel::with_isa(&p, Isa::Scalar).is_some());
 }
 

@@ -130,7 +130,7 @@ macro_rules! oracle_suite {
                     let model = if blinn { Model::BlinnPhong } else { Model::Phong };
                     let p = Pipeline::new(&config(mode, ovf, model)).unwrap();
                     let c = paper_coef(model, n);
-                    prop_assert_eq!(p.coef.as_ref().unwrap().coef.raw(n), c as u128);
+                    prop_assert_eq!(p.coef().unwrap().coef.raw(n), c as u128);
                     let (lobe, out) = chain(x, n, mode, c, ovf);
                     let t = p.eval(x as u64, n, None).unwrap();
                     prop_assert_eq!(t.lobe, lobe as u128);

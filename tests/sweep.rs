@@ -357,7 +357,7 @@ impl Brute {
     fn new(c: &Config) -> Brute {
         let p = Pipeline::new(c).unwrap();
         Brute {
-            nl: p.nl.as_ref().map(|s| 1u64 << s.input_frac),
+            nl: p.nl().map(|s| 1u64 << s.input_frac),
             lobe_scale: (p.lobe_format().frac as f64).exp2(),
             out_scale: (p.out_format().frac as f64).exp2(),
             cfg: c.clone(),
@@ -367,7 +367,7 @@ impl Brute {
 
     /// The unquantized coefficient c(n) (1 without a coefficient stage).
     fn coef(&self, n: u32) -> f64 {
-        match self.p.coef {
+        match self.p.coef() {
             Some(_) => coef_f64(self.cfg.coef, self.cfg.model, n as f64),
             None => 1.0,
         }
@@ -376,7 +376,7 @@ impl Brute {
     /// The sample (x, n) given `coef = self.coef(n)`.
     fn sample(&self, x: u64, n: u32, coef: f64) -> Sample {
         let t = self.p.eval(x, n, self.nl).unwrap();
-        let xf = x as f64 / (1u64 << self.p.f_in) as f64;
+        let xf = x as f64 / (1u64 << self.p.f_in()) as f64;
         let (ls, os) = (self.lobe_scale, self.out_scale);
         let (lf, of) = (t.lobe as f64, t.out as f64);
         let cs = reference::cs16(xf, n as f64);
@@ -398,7 +398,7 @@ impl Brute {
     /// Every accumulator of an exhaustive sweep over `n_lo..=n_hi` (the cos^n statistics
     /// left empty) and the bounds of the two cos^n statistics.
     fn run(&self, n_lo: u32, n_hi: u32) -> (Acc, [CosBounds; 2]) {
-        let one = 1u64 << self.p.f_in;
+        let one = 1u64 << self.p.f_in();
         let mut want = Acc::default();
         let mut cos = [CosBounds::default(), CosBounds::default()];
         for n in n_lo..=n_hi {
@@ -413,7 +413,7 @@ impl Brute {
                 cos[1].add(e_cos[1]);
                 let h = if x == 0 || x == one { 1 } else { 2 };
                 want.albedo_sum[(n - N_MIN) as usize] +=
-                    out * energy_weight(self.cfg.model, x, self.p.f_in) as u128 * h;
+                    out * energy_weight(self.cfg.model, x, self.p.f_in()) as u128 * h;
                 if let Some((pl, po)) = prev {
                     want.lobe_decreases += (lobe < pl) as u64;
                     want.out_decreases += (out < po) as u64;

@@ -2,10 +2,11 @@
 //! G samples/s per fraction width × rounding, the ISA used, and the f64 baselines.
 
 use clap::Args;
-use glint::datapath::{Config, Pipeline};
-use glint::format::Round;
+use glint::datapath::{Config, Pipeline, N_COUNT, N_MAX, N_MIN};
+use glint::format::{Round, MAX_FRAC, MIN_FRAC};
 use glint::kernel::{Isa, Kernel};
 use glint::reference::{cs16, Model};
+use glint::rng::SplitMix64;
 use glint::{Error, Result};
 use rayon::prelude::*;
 use std::hint::black_box;
@@ -13,7 +14,7 @@ use std::time::Instant;
 
 #[derive(Args)]
 pub struct BenchArgs {
-    /// Fraction widths to measure (comma-separated, 4..=48).
+    /// Fraction widths to measure (comma-separated, each a valid fraction width).
     #[arg(long, value_delimiter = ',', default_values_t = [8u32, 12, 16, 20, 24, 28, 31, 32, 40, 48])]
     widths: Vec<u32>,
     /// Samples per batch (kept in cache; the batch is re-run until the time is measurable).
@@ -63,21 +64,6 @@ fn full_sweep(f: u32, round: Round, threads: usize) -> Result<(f64, u64)> {
     Ok((t.elapsed().as_secs_f64(), r.acc.lobe_cs16.count))
 }
 
-/// A deterministic generator (splitmix64), so every run measures the same inputs.
-struct Rng(u64);
-impl Rng {
-    fn next(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9e37_79b9_7f4a_7c15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-        z ^ (z >> 31)
-    }
-    fn below(&mut self, m: u64) -> u64 {
-        ((self.next() as u128 * m as u128) >> 64) as u64
-    }
-}
-
 /// Best-of-5 seconds per call of `f`, each round long enough (≥ 20 ms) to measure.
 fn time<F: FnMut()>(mut f: F) -> f64 {
     f();
@@ -98,9 +84,11 @@ fn time<F: FnMut()>(mut f: F) -> f64 {
 
 /// Random inputs: x codes on UQ1.`f`, n in 16..=1024.
 fn inputs(f: u32, len: usize, seed: u64) -> (Vec<u64>, Vec<u16>) {
-    let mut r = Rng(seed);
+    let mut r = SplitMix64::new(seed);
     let x = (0..len).map(|_| r.below((1 << f) + 1)).collect();
-    let n = (0..len).map(|_| 16 + r.below(1009) as u16).collect();
+    let n = (0..len)
+        .map(|_| (N_MIN + r.below(N_COUNT as u64) as u32) as u16)
+        .collect();
     (x, n)
 }
 
@@ -167,17 +155,17 @@ fn f64_ns(x: &[u64], n: &[u16]) -> (f64, f64) {
 /// The kernel-only exhaustive 16-bit sweep: every code × every n, reducing the max |error|
 /// against f64 cs_16; returns (seconds, max error).
 fn sweep16(k: &Kernel, threads: usize) -> (f64, f64) {
-    let f = k.pipeline().f_in;
+    let f = k.pipeline().f_in();
     let x: Vec<u32> = (0..=1u32 << f).collect();
     let xf: Vec<f64> = x.iter().map(|&v| v as f64 / (1u64 << f) as f64).collect();
-    let scale = 1.0 / (1u64 << k.pipeline().sq[3].to) as f64;
+    let scale = 1.0 / (1u64 << k.pipeline().sq()[3].to) as f64;
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .build()
         .unwrap();
     let run = || {
         pool.install(|| {
-            (16u16..=1024)
+            (N_MIN as u16..=N_MAX as u16)
                 .into_par_iter()
                 .map_init(
                     || (vec![0u16; x.len()], vec![0u32; x.len()]),
@@ -206,9 +194,13 @@ fn sweep16(k: &Kernel, threads: usize) -> (f64, f64) {
 }
 
 pub fn run(a: BenchArgs) -> Result<i32> {
-    if let Some(&w) = a.widths.iter().find(|w| !(4..=48).contains(*w)) {
+    if let Some(&w) = a
+        .widths
+        .iter()
+        .find(|w| !(MIN_FRAC..=MAX_FRAC).contains(*w))
+    {
         return Err(Error::Input(format!(
-            "--widths: {w} is out of range (allowed 4..=48)"
+            "--widths: {w} is out of range (allowed {MIN_FRAC}..={MAX_FRAC})"
         )));
     }
     if a.samples == 0 || a.samples > 1 << 26 {
@@ -236,7 +228,7 @@ pub fn run(a: BenchArgs) -> Result<i32> {
     };
     let threads = rayon::current_num_threads().min(2);
     println!(
-        "glint bench: isa {} (detected {}), {} samples per batch, random x and n in 16..=1024, best of 5",
+        "glint bench: isa {} (detected {}), {} samples per batch, random x and n in {N_MIN}..={N_MAX}, best of 5",
         isa.name(),
         Isa::detect().name(),
         a.samples

@@ -1,7 +1,8 @@
 //! `glint eval`: one sample through every stage.
 
+use super::flag;
 use clap::Args;
-use glint::datapath::{quantize_unit, Config, Explain, Pipeline};
+use glint::datapath::{quantize_unit, Config, Explain, Pipeline, N_MAX, N_MIN};
 use glint::{Error, Result};
 
 #[derive(Args)]
@@ -9,8 +10,7 @@ pub struct EvalArgs {
     /// A preset (q8, q12, q16, q24) or the path of a JSON config.
     #[arg(long, default_value = "q16")]
     config: String,
-    /// The exponent, 16..=1024.
-    #[arg(long, allow_hyphen_values = true)]
+    #[arg(long, allow_hyphen_values = true, help = format!("The exponent, {N_MIN}..={N_MAX}."))]
     n: u32,
     /// The dot product in [0, 1], rounded to the nearest input code (ties to even).
     #[arg(
@@ -46,43 +46,17 @@ fn parse_code(s: &str, what: &str) -> Result<u64> {
 pub fn run(a: EvalArgs) -> Result<i32> {
     let cfg = Config::load(&a.config)?;
     let p = Pipeline::new(&cfg)?;
-    if !(16..=1024).contains(&a.n) {
-        return Err(Error::Input(format!(
-            "--n {} is out of range (allowed 16..=1024)",
-            a.n
-        )));
-    }
+    p.check_n(a.n).map_err(flag("--n"))?;
     let x = match (a.x, &a.x_bits) {
-        (Some(v), _) => quantize_unit(v, p.f_in, "--x")?,
+        (Some(v), _) => quantize_unit(v, p.f_in(), "x").map_err(flag("--x"))?,
         (None, Some(b)) => {
             let c = parse_code(b, "--x-bits")?;
-            if c > 1u64 << p.f_in {
-                return Err(Error::Input(format!(
-                    "--x-bits {b} is out of range (allowed 0..={:#x} for UQ1.{})",
-                    1u64 << p.f_in,
-                    p.f_in
-                )));
-            }
+            p.check_x(c).map_err(flag("--x-bits"))?;
             c
         }
         (None, None) => unreachable!("clap requires --x or --x-bits"),
     };
-    let nl = match (a.nl, &p.nl) {
-        (Some(v), Some(s)) => Some(quantize_unit(v, s.input_frac, "--nl")?),
-        (Some(_), None) => {
-            return Err(Error::Input(format!(
-                "--nl is only for phong-modified and blinn-phong-modified (config {} is {})",
-                cfg.name, cfg.model
-            )))
-        }
-        (None, Some(_)) => {
-            return Err(Error::Input(format!(
-                "--nl is required for model {} (N·L in [0, 1])",
-                cfg.model
-            )))
-        }
-        (None, None) => None,
-    };
+    let nl = p.nl_code(a.nl).map_err(flag("--nl"))?;
     let e = Explain::new(&p, x, a.n, nl)?;
     if a.json {
         println!(

@@ -56,6 +56,14 @@ enum Cmd {
 }
 
 /// Run the command line; returns the exit status.
+/// A library error about one input, prefixed with the command-line flag that gave it.
+pub(crate) fn flag(name: &'static str) -> impl Fn(glint::Error) -> glint::Error {
+    move |e| match e {
+        glint::Error::Input(m) => glint::Error::Input(format!("{name}: {m}")),
+        e => e,
+    }
+}
+
 pub fn main() -> i32 {
     let cli = match Cli::try_parse() {
         Ok(c) => c,

@@ -1,8 +1,9 @@
 //! `glint sweep`: a family of configs over (x, n) into report.json, report.md, plots and the
 //! mergeable `sweep-state.json`.
 
+use super::flag;
 use clap::Args;
-use glint::datapath::Config;
+use glint::datapath::{Config, N_MAX, N_MIN};
 use glint::sweep::{self, Mode, Shard, Spec, State};
 use glint::{Error, Result};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
@@ -24,8 +25,8 @@ pub struct SweepArgs {
     /// Rounding modes of the family (every rounding stage): e.g. trunc,half-even.
     #[arg(long)]
     rounding: Option<String>,
-    /// Exponent range.
-    #[arg(long, default_value = "16..=1024")]
+    /// Exponent range (default: every n).
+    #[arg(long, default_value_t = format!("{N_MIN}..={N_MAX}"))]
     n: String,
     /// Every input code × every n, whatever the size.
     #[arg(long, conflicts_with_all = ["samples", "seed"])]
@@ -100,13 +101,15 @@ pub fn write_outputs(dir: &Path, state: &State, elapsed: f64) -> Result<()> {
 pub fn run(a: SweepArgs) -> Result<i32> {
     let t = Instant::now();
     let base = Config::load(&a.config)?;
-    let widths = a.widths.as_deref().map(sweep::parse_widths).transpose()?;
+    let widths =
+        (a.widths.as_deref().map(sweep::parse_widths).transpose()).map_err(flag("--widths"))?;
     let rounds = a
         .rounding
         .as_deref()
         .map(sweep::parse_roundings)
-        .transpose()?;
-    let (n_lo, n_hi) = sweep::parse_n_range(&a.n)?;
+        .transpose()
+        .map_err(flag("--rounding"))?;
+    let (n_lo, n_hi) = sweep::parse_n_range(&a.n).map_err(flag("--n"))?;
     let shard = a
         .shard
         .as_deref()

@@ -329,7 +329,7 @@ impl Config {
         }
         let text = std::fs::read_to_string(spec).map_err(|e| {
             Error::Invalid(format!(
-                "--config {spec}: not a preset ({}) and not a readable file: {e}",
+                "config '{spec}': not a preset ({}) and not a readable file: {e}",
                 PRESETS.join(", ")
             ))
         })?;

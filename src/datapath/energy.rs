@@ -4,6 +4,7 @@
 //! call these.
 
 use super::Pipeline;
+use crate::bisect::first_true;
 use crate::reference::Model;
 
 /// Fraction bits of [`energy_weight`].
@@ -47,16 +48,7 @@ pub fn energy_weight(model: Model, x_raw: u64, f_in: u32) -> u64 {
 /// See [`Pipeline::first_lit`]: a bisection over x for the first code whose lobe is not 0.
 pub(super) fn first_lit(p: &Pipeline, n: u32) -> u64 {
     let one = 1u64 << p.f_in;
-    let (mut lo, mut hi) = (0u64, one);
-    while lo < hi {
-        let mid = lo + (hi - lo) / 2;
-        if p.eval_raw(mid, n, 0).0 > 0 {
-            hi = mid;
-        } else {
-            lo = mid + 1;
-        }
-    }
-    lo
+    first_true(0, one, |x| p.eval_raw(x, n, 0).0 > 0)
 }
 
 /// See [`Pipeline::energy_sums`]: the lit codes from [`first_lit`] up, N·L = 1.0.

@@ -8,6 +8,7 @@
 //! [`tie_operands`]).
 
 use super::{Pipeline, StageKind, N_MAX, N_MIN};
+use crate::bisect::first_true;
 use serde::Serialize;
 
 /// Why an input is hard.
@@ -170,16 +171,7 @@ fn bisect_x(p: &Pipeline, n: u32, nl: Option<u64>, kind: StageKind, v: u128) -> 
     if tap(p, one, n, nl, kind) < v {
         return None;
     }
-    let (mut lo, mut hi) = (0u64, one);
-    while lo < hi {
-        let mid = lo + (hi - lo) / 2;
-        if tap(p, mid, n, nl, kind) >= v {
-            hi = mid;
-        } else {
-            lo = mid + 1;
-        }
-    }
-    Some(lo)
+    Some(first_true(0, one, |x| tap(p, x, n, nl, kind) >= v))
 }
 
 /// See [`Pipeline::hard_cases`]: the corners, the clamp edges, then for every exponent of

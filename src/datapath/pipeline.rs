@@ -224,17 +224,105 @@ pub struct CoefStage {
 pub struct Pipeline {
     config: Config,
     /// Fraction bits of x (UQ1.f_in).
-    pub f_in: u32,
+    pub(crate) f_in: u32,
     /// The `mul` stage: n·d from `f_in + 4` to `f_mul` fraction bits.
-    pub mul: Requant,
+    pub(crate) mul: Requant,
     /// Fraction bits of m and of the clamp output.
-    pub f_mul: u32,
+    pub(crate) f_mul: u32,
     /// The four squarings.
-    pub sq: [Requant; 4],
+    pub(crate) sq: [Requant; 4],
     /// The N·L multiply, for the modified models.
-    pub nl: Option<NlStage>,
+    pub(crate) nl: Option<NlStage>,
     /// The coefficient multiply, when the config has `coef_mul`.
-    pub coef: Option<CoefStage>,
+    pub(crate) coef: Option<CoefStage>,
+}
+
+/// The validated stages, read-only.
+impl Pipeline {
+    /// Fraction bits of x (UQ1.f_in).
+    pub fn f_in(&self) -> u32 {
+        self.f_in
+    }
+
+    /// The `mul` stage: n·d from `f_in + 4` to `f_mul` fraction bits.
+    pub fn mul(&self) -> Requant {
+        self.mul
+    }
+
+    /// Fraction bits of m and of the clamp output.
+    pub fn f_mul(&self) -> u32 {
+        self.f_mul
+    }
+
+    /// The four squarings.
+    pub fn sq(&self) -> [Requant; 4] {
+        self.sq
+    }
+
+    /// The N·L multiply, for the modified models.
+    pub fn nl(&self) -> Option<&NlStage> {
+        self.nl.as_ref()
+    }
+
+    /// The coefficient multiply, when the config has `coef_mul`.
+    pub fn coef(&self) -> Option<&CoefStage> {
+        self.coef.as_ref()
+    }
+}
+
+/// One-line constructors and the f64 entry point.
+impl Pipeline {
+    /// The pipeline of a preset (q8, q12, q16, q24) or of a JSON config file
+    /// ([`Config::load`]).
+    ///
+    /// ```
+    /// let p = glint::datapath::Pipeline::preset("q16").unwrap();
+    /// assert_eq!(p.f_in(), 16);
+    /// assert!(glint::datapath::Pipeline::preset("q17").is_err());
+    /// ```
+    pub fn preset(name: &str) -> Result<Pipeline> {
+        Pipeline::new(&Config::load(name)?)
+    }
+
+    /// The pipeline of a JSON config ([`Config::from_json`], named "inline" in errors).
+    ///
+    /// ```
+    /// let text = std::fs::read_to_string("vectors/mixed.config.json").unwrap();
+    /// let p = glint::datapath::Pipeline::from_json(&text).unwrap();
+    /// assert_eq!((p.f_in(), p.nl().unwrap().input_frac), (10, 9));
+    /// assert!(glint::datapath::Pipeline::from_json("{").is_err());
+    /// ```
+    pub fn from_json(text: &str) -> Result<Pipeline> {
+        Pipeline::new(&Config::from_json(text, "inline")?)
+    }
+
+    /// Evaluate one sample given as reals: `x` (and N·L) rounded to the nearest input code,
+    /// ties to even, as `glint eval --x` does, then [`Pipeline::eval`].
+    ///
+    /// ```
+    /// let p = glint::datapath::Pipeline::preset("q16").unwrap();
+    /// let t = p.eval_f64(0.99, 128, None).unwrap();
+    /// assert_eq!(t, p.eval(64881, 128, None).unwrap()); // 0.99·2^16 = 64880.64
+    /// assert!(p.eval_f64(1.5, 128, None).is_err());
+    /// ```
+    pub fn eval_f64(&self, x: f64, n: u32, nl: Option<f64>) -> Result<Trace> {
+        let xq = super::quantize_unit(x, self.f_in, "x")?;
+        let nlq = self.nl_code(nl)?;
+        self.eval(xq, n, nlq)
+    }
+
+    /// The N·L input code of a real N·L in [0, 1] (nearest, ties to even), checked by
+    /// [`Pipeline::check_nl`]: given exactly when the pipeline has the N·L multiply.
+    pub fn nl_code(&self, nl: Option<f64>) -> Result<Option<u64>> {
+        let code = match (nl, &self.nl) {
+            (Some(v), Some(s)) => Some(super::quantize_unit(v, s.input_frac, "N·L")?),
+            // a placeholder code: check_nl refuses an N·L for a model without the multiply
+            (Some(_), None) => Some(0),
+            (None, _) => None,
+        };
+        self.check_nl(code)?;
+        Ok(code)
+    }
 }
 
 impl Pipeline {
@@ -404,9 +492,17 @@ impl Pipeline {
         }
     }
 
-    /// Check one sample's inputs: x ≤ 1.0, n in 16..=1024, N·L given (≤ 1.0) exactly when the
-    /// pipeline has the N·L multiply.
+    /// Check one sample's inputs: x ≤ 1.0, n in [`N_MIN`]..=[`N_MAX`], N·L given (≤ 1.0)
+    /// exactly when the pipeline has the N·L multiply ([`Pipeline::check_x`],
+    /// [`Pipeline::check_n`], [`Pipeline::check_nl`] in turn).
     pub fn check_inputs(&self, x: u64, n: u32, nl: Option<u64>) -> Result<()> {
+        self.check_x(x)?;
+        self.check_n(n)?;
+        self.check_nl(nl)
+    }
+
+    /// Check an x code: at most 1.0 in UQ1.F_in.
+    pub fn check_x(&self, x: u64) -> Result<()> {
         let one = 1u64 << self.f_in;
         if x > one {
             return Err(Error::Input(format!(
@@ -414,11 +510,21 @@ impl Pipeline {
                 self.f_in
             )));
         }
+        Ok(())
+    }
+
+    /// Check an exponent: n in [`N_MIN`]..=[`N_MAX`].
+    pub fn check_n(&self, n: u32) -> Result<()> {
         if !(N_MIN..=N_MAX).contains(&n) {
             return Err(Error::Input(format!(
                 "n = {n} is out of range (allowed {N_MIN}..={N_MAX})"
             )));
         }
+        Ok(())
+    }
+
+    /// Check an N·L code: given (≤ 1.0) exactly when the pipeline has the N·L multiply.
+    pub fn check_nl(&self, nl: Option<u64>) -> Result<()> {
         match (&self.nl, nl) {
             (Some(s), Some(v)) if v > 1u64 << s.input_frac => Err(Error::Input(format!(
                 "nl code {v:#x} is out of range (allowed 0..={:#x}, i.e. N·L in [0, 1] as UQ1.{})",

@@ -79,10 +79,8 @@ fn x_f64(k: u64, f_in: u32) -> f64 {
 pub fn f64_ref(form: F64Form, k: u64, f_in: u32, n: u32) -> f64 {
     let x = x_f64(k, f_in);
     match form {
-        F64Form::Cs16 => {
-            let a = n as f64 / 16.0;
-            crate::reference::pow16(1.0 - a * (1.0 - x))
-        }
+        // the clamped definition: past the clamp the f64 base is ≤ 0 and the value +0
+        F64Form::Cs16 => crate::reference::cs16(x, n as f64),
         F64Form::CosNExpLn { steps } => {
             assert!(steps < n, "cos^n restart: steps {steps} ≥ n {n}");
             let n0 = (n - steps) as f64;

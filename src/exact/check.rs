@@ -254,7 +254,7 @@ impl Prepared {
 /// let p = Pipeline::new(&Config::preset("q24").unwrap()).unwrap();
 /// let s = Sample { x: (1 << 24) - 12345, n: 1024, nl: None };
 /// let m = Prepared::new(measured(&p, &s, Target::Lobe).unwrap()).unwrap();
-/// let c = check(&m, glint::exact::Reference::CosN, s.x, p.f_in, s.n);
+/// let c = check(&m, glint::exact::Reference::CosN, s.x, p.f_in(), s.n);
 /// let e = exact_error(&p, &s, Stat::ALL[1]).unwrap();
 /// assert_eq!(c.class, Class::of(&e));
 /// assert_eq!(c.err, e.to_f64());

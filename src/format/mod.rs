@@ -47,15 +47,15 @@ pub const MIN_FRAC: u32 = 4;
 pub enum Round {
     /// Toward −∞ (drop the bits).
     #[default]
-    Trunc,
+    Trunc = 0,
     /// Toward +∞.
-    Ceil,
+    Ceil = 1,
     /// To nearest, ties toward +∞.
-    HalfUp,
+    HalfUp = 2,
     /// To nearest, ties toward −∞.
-    HalfDown,
+    HalfDown = 3,
     /// To nearest, ties to even.
-    HalfEven,
+    HalfEven = 4,
 }
 
 impl Round {
@@ -83,7 +83,8 @@ impl Round {
         }
     }
 
-    /// The integer code the reference RTL takes for this mode (see `docs/datapath.md`).
+    /// The integer code the reference RTL takes for this mode (`RND_*` of `hdl_ref/`: the
+    /// explicit discriminant, 0 trunc, 1 ceil, 2 half-up, 3 half-down, 4 half-even).
     ///
     /// ```
     /// assert_eq!(glint::format::Round::HalfEven.rtl_code(), 4);
@@ -128,9 +129,9 @@ impl FromStr for Round {
 pub enum Overflow {
     /// Clamp to the nearest representable value.
     #[default]
-    Saturate,
+    Saturate = 0,
     /// Keep the low bits (modular, two's complement for signed formats).
-    Wrap,
+    Wrap = 1,
 }
 
 impl Overflow {

@@ -234,7 +234,7 @@ impl Kernel {
     /// ```
     /// use glint::{datapath::{Config, Pipeline}, kernel::{Isa, Kernel}};
     /// let p = Pipeline::new(&Config::preset("q8").unwrap()).unwrap();
-    /// assert_eq!(Kernel::with_isa(&p, Isa::Scalar).unwrap().isa(), "scalar");
+    /// assert_eq!(Kernel::with_isa(&p, Isa::Scalar).unwrap().isa(), Isa::Scalar);
     /// ```
     pub fn with_isa(p: &Pipeline, isa: Isa) -> Option<Kernel> {
         if !isa.is_available() {
@@ -255,13 +255,8 @@ impl Kernel {
         &self.p
     }
 
-    /// The code path in use: "scalar", "avx2" or "avx512" (see [`Isa`]).
-    pub fn isa(&self) -> &'static str {
-        self.isa.name()
-    }
-
-    /// The ISA in use.
-    pub fn isa_kind(&self) -> Isa {
+    /// The code path in use ([`Isa::name`] prints it).
+    pub fn isa(&self) -> Isa {
         self.isa
     }
 
@@ -407,7 +402,7 @@ impl Kernel {
 
     /// Reduce one sweep row (see [`stats::Row`]) on this kernel's ISA: the four error
     /// accumulators, the monotonicity counts and the energy sum, added to `res`. Bit-identical
-    /// to a scalar loop over [`stats::errors`].
+    /// to a scalar loop over `stats::errors`.
     ///
     /// ```
     /// use glint::{datapath::{Config, Pipeline}, kernel::{stats::{Row, RowSums}, Kernel}};

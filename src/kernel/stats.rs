@@ -146,13 +146,13 @@ pub struct RowSums {
 /// squarings ([`pow16`]). Equal to [`crate::reference::cs16`]`(x, n)` for every x in [0, 1]
 /// (the same operations; `max` instead of a branch so that the row loop vectorizes).
 #[inline(always)]
-pub fn cs16_f64(a: f64, d: f64) -> f64 {
+pub(crate) fn cs16_f64(a: f64, d: f64) -> f64 {
     pow16((1.0 - a * d).max(0.0))
 }
 
 /// The four signed errors of sample `i` of a row, exactly as the vector loop computes them.
 #[inline(always)]
-pub fn errors<O: Sample>(r: &Row<O>, i: usize) -> [f64; 4] {
+pub(crate) fn errors<O: Sample>(r: &Row<O>, i: usize) -> [f64; 4] {
     let lf = r.lobe[i].to_f64();
     let of = r.out[i].to_f64();
     let cs = cs16_f64(r.a, r.d[i]);
@@ -326,4 +326,28 @@ pub(super) fn run_energy<O: Sample>(isa: Isa, out: &[O], hw_lo: &[u32], hw_hi: &
         },
     );
     res
+}
+
+#[cfg(test)]
+mod tests {
+    use super::cs16_f64;
+    use crate::datapath::{N_MAX, N_MIN};
+
+    /// The sweep's cs_16 form is [`crate::reference::cs16`] bit for bit, over every code of
+    /// a 10-bit input (and a sample of 20-bit codes near 1) and every n.
+    #[test]
+    fn cs16_f64_is_the_reference_cs16() {
+        let codes = (0..=1u64 << 10)
+            .map(|k| k as f64 / 1024.0)
+            .chain((0..=4096u64).map(|k| ((1u64 << 20) - k) as f64 / (1u64 << 20) as f64));
+        for x in codes {
+            for n in N_MIN..=N_MAX {
+                let (got, want) = (
+                    cs16_f64(n as f64 / 16.0, 1.0 - x),
+                    crate::reference::cs16(x, n as f64),
+                );
+                assert_eq!(got.to_bits(), want.to_bits(), "x {x}, n {n}");
+            }
+        }
+    }
 }

@@ -7,6 +7,7 @@ use super::delta::{
 };
 use super::fit::range_of;
 use super::{e3, ns};
+use crate::datapath::{N_MAX, N_MIN};
 use crate::reference::{self as r, Model};
 use serde::Serialize;
 use std::f64::consts::PI;
@@ -32,14 +33,14 @@ pub(super) fn all(models: &[ModelReport], delta: &DeltaReport, pert: Perturbatio
     let (exact, paper) = (&delta.exact_clamp, &delta.paper_clamp);
     let mut claims = vec![
         delta_claim(
-            "max Δ(θ, n) = cos^n θ − cs_16(θ, n), θ ∈ [0, π/2], n = 16..1024",
+            &format!("max Δ(θ, n) = cos^n θ − cs_16(θ, n), θ ∈ [0, π/2], n = {N_MIN}..{N_MAX}"),
             CLAIM_DELTA_MAX,
             exact.max,
             paper.max,
             exact.argmax,
         ),
         delta_claim(
-            "min Δ(θ, n), θ ∈ [0, π/2], n = 16..1024",
+            &format!("min Δ(θ, n), θ ∈ [0, π/2], n = {N_MIN}..{N_MAX}"),
             CLAIM_DELTA_MIN,
             exact.min,
             paper.min,
@@ -56,7 +57,7 @@ pub(super) fn all(models: &[ModelReport], delta: &DeltaReport, pert: Perturbatio
 pub(super) fn rules() -> Vec<String> {
     vec![
         format!(
-            "Residual res(n) = coef(n)·2π·Int(n) − 1 over integer n = 16..=1024, Int with the \
+            "Residual res(n) = coef(n)·2π·Int(n) − 1 over integer n = {N_MIN}..={N_MAX}, Int with the \
              exact clamp (primary; the paper clamp is reported too). A residual claim is \
              reproduced when the measured max |res| ≤ {RES_FACTOR} × the claim (a claim \
              that holds as an upper bound counts)."
@@ -184,7 +185,7 @@ fn classical_claims() -> Vec<Claim> {
             // 1e-9: 8π·coef − n is formed in floating point (≈ 1e-13 rounding at n = 1024).
             reproduced: rg.min >= lo - 1e-9 && rg.max <= hi + 1e-9,
             note: format!(
-                "8π·coef(n) − n ranges over [{:.6}, {:.6}] for n = 16..1024 (closed form).",
+                "8π·coef(n) − n ranges over [{:.6}, {:.6}] for n = {N_MIN}..{N_MAX} (closed form).",
                 rg.min, rg.max
             ),
         }

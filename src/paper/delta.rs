@@ -83,9 +83,10 @@ pub(super) fn report(pert: Perturbation) -> DeltaReport {
     }
 }
 
-/// Δ(θ, n) = cos^n θ − cs_16(θ, n) with the given clamp; cos^n from `ln_1p` for precision.
+/// Δ(θ, n) = cos^n θ − cs_16(θ, n) with the given clamp ([`r::cos_n_theta`] and
+/// [`r::cs16_theta`]).
 pub fn delta(theta: f64, n: f64, clamp: Clamp) -> f64 {
-    (n * (-r::one_minus_cos(theta)).ln_1p()).exp() - r::cs16_theta(theta, n, clamp)
+    r::cos_n_theta(theta, n) - r::cs16_theta(theta, n, clamp)
 }
 
 /// Grid points per n for the Δ search (over [0, min(π/2, 12/√n)], beyond which both lobes are

@@ -7,7 +7,7 @@
 //! the piece agrees with the same rule on its two halves to a tolerance of 10⁻¹³ of the
 //! whole integral (the halves' sum is kept, which is much more accurate than that). On every piece the integrand is analytic, so this converges fast.
 
-use super::{critical_angle, cs16_theta, one_minus_cos, LobeKind, Model};
+use super::{cos_n_theta, critical_angle, cs16_theta, LobeKind, Model};
 use std::f64::consts::FRAC_PI_2;
 use std::sync::OnceLock;
 
@@ -128,9 +128,7 @@ pub fn lobe_integral(model: Model, n: f64, kind: LobeKind) -> f64 {
     };
     let breaks = breakpoints(width.min(end), end);
     let lobe = |phi: f64| match kind {
-        // cos^n φ = exp(n·ln(1 − (1 − cos φ))): `powf(cos φ, n)` would amplify the absolute
-        // rounding of cos φ near 1 by n (≈ 10⁻¹³ relative noise at n = 1024).
-        LobeKind::CosN => (n * (-one_minus_cos(phi)).ln_1p()).exp(),
+        LobeKind::CosN => cos_n_theta(phi, n),
         LobeKind::Cs16(clamp) => cs16_theta(phi, n, clamp),
     };
     let f = |theta: f64| {

@@ -14,6 +14,21 @@ pub fn cos_n(c: f64, n: f64) -> f64 {
     c.max(0.0).powf(n)
 }
 
+/// `cos^n θ` from an angle θ in [0, π/2]: [`cos_n`]`(cos θ, n)` computed as
+/// `exp(n·ln(1 − (1 − cos θ)))` with [`one_minus_cos`] and `ln_1p`, because `powf(cos θ, n)`
+/// would amplify the absolute rounding of cos θ near 1 by n (≈ 10⁻¹³ relative noise at
+/// n = 1024).
+///
+/// ```
+/// use glint::reference::{cos_n, cos_n_theta};
+/// let (t, n) = (0.05f64, 400.0);
+/// assert!((cos_n_theta(t, n) / cos_n(t.cos(), n) - 1.0).abs() < 1e-12);
+/// assert_eq!(cos_n_theta(0.0, 1024.0), 1.0);
+/// ```
+pub fn cos_n_theta(theta: f64, n: f64) -> f64 {
+    (n * (-one_minus_cos(theta)).ln_1p()).exp()
+}
+
 /// `cs_16(x, n) = max(0, 1 − (n/16)(1 − x))^16` for a cosine `x` (the exact clamp, in the
 /// cosine domain: exactly what the datapath computes).
 ///

@@ -19,7 +19,7 @@ mod model;
 
 pub use coef::{classical_coef, classical_linear, paper_linear};
 pub use integral::lobe_integral;
-pub use lobe::{cos_n, critical_angle, cs16, cs16_theta, one_minus_cos, pow16};
+pub use lobe::{cos_n, cos_n_theta, critical_angle, cs16, cs16_theta, one_minus_cos, pow16};
 pub use model::Model;
 
 /// Which clamp `cs_16` uses when it is evaluated from an angle.

@@ -1,6 +1,7 @@
 //! `report.md`: the table a hardware engineer reads first, then one section per detail.
 
 use super::{AttributionTarget, ConfigReport, EnergyRow, Report, LOOSE_FACTOR};
+use crate::datapath::{N_MAX, N_MIN};
 use std::fmt::Write as _;
 
 /// `0`, or three significant digits in exponent notation.
@@ -171,7 +172,7 @@ impl Report {
         }
         let _ = writeln!(
             s,
-            "\n## Energy: paper, exact and safe coefficients\n\nMax / min over n = 16..=1024 of \
+            "\n## Energy: paper, exact and safe coefficients\n\nMax / min over n = {N_MIN}..={N_MAX} of \
              the output's reflectance over the full input grid (N·L = 1). Above 1 (bold) the \
              quantized pipeline gains energy; `safe` never does.\n"
         );

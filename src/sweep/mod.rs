@@ -45,7 +45,7 @@
 //!
 //! An exhaustive chunk calls the kernel once per n on its block of codes (u32 storage when
 //! every value fits) and reduces the row with [`crate::kernel::Kernel::row_sums`]: the four errors per
-//! sample (the f64 cs_16 is four squarings, [`crate::kernel::stats::cs16_f64`]; cos^n one
+//! sample (the f64 cs_16 is four squarings, `kernel::stats::cs16_f64`; cos^n one
 //! multiply per n), exact/faithful counts,
 //! integer sums, the maximum as a bit pattern, monotonicity and energy, all vectorized. The
 //! argmax is searched in a second scalar pass over the row only when the row's maximum can

@@ -2,10 +2,10 @@
 
 use crate::datapath::{N_MAX, N_MIN};
 use crate::error::{Error, Result};
-use crate::format::Round;
+use crate::format::{Round, MAX_FRAC, MIN_FRAC};
 
 /// Widths a family may take (every stage's fraction bits).
-const WIDTHS: std::ops::RangeInclusive<u32> = 4..=48;
+const WIDTHS: std::ops::RangeInclusive<u32> = MIN_FRAC..=MAX_FRAC;
 
 /// A range `A..=B` or `A..B` as its inclusive bounds `(A, B)` or `(A, B − 1)`; `None` when
 /// `s` has no `..`, `Some(Err(()))` when a bound is not a number. `A..0` gives `(A, 0)`,
@@ -31,7 +31,7 @@ fn first_repeat<T: PartialEq>(v: &[T]) -> Option<&T> {
         .find_map(|(i, t)| v[..i].contains(t).then_some(t))
 }
 
-/// Parse a width list: `8..=24`, `8..24`, `8,12,16` or `16`; every width in 4..=48.
+/// Parse a width list: `8..=24`, `8..24`, `8,12,16` or `16`; every width in [`MIN_FRAC`]..=[`MAX_FRAC`].
 ///
 /// ```
 /// use glint::sweep::parse_widths;
@@ -44,7 +44,7 @@ fn first_repeat<T: PartialEq>(v: &[T]) -> Option<&T> {
 pub fn parse_widths(s: &str) -> Result<Vec<u32>> {
     let bad = |why: &str| {
         Error::Input(format!(
-            "--widths '{s}': {why} (e.g. 8..=24 or 8,12,16; each {}..={})",
+            "widths '{s}': {why} (e.g. 8..=24 or 8,12,16; each {}..={})",
             WIDTHS.start(),
             WIDTHS.end()
         ))
@@ -85,12 +85,12 @@ pub fn parse_roundings(s: &str) -> Result<Vec<Round>> {
         .map(|t| {
             t.trim()
                 .parse::<Round>()
-                .map_err(|e| Error::Input(format!("--rounding: {e}")))
+                .map_err(|e| Error::Input(format!("rounding '{s}': {e}")))
         })
         .collect::<Result<_>>()?;
     if let Some(r) = first_repeat(&v) {
         return Err(Error::Input(format!(
-            "--rounding '{s}': {r} is given twice (each mode once)"
+            "rounding '{s}': {r} is given twice (each mode once)"
         )));
     }
     Ok(v)
@@ -108,7 +108,7 @@ pub fn parse_roundings(s: &str) -> Result<Vec<Round>> {
 pub fn parse_n_range(s: &str) -> Result<(u32, u32)> {
     let bad = || {
         Error::Input(format!(
-            "--n '{s}' is not a range within {N_MIN}..={N_MAX} (e.g. {N_MIN}..={N_MAX})"
+            "n range '{s}' is not a range within {N_MIN}..={N_MAX} (e.g. {N_MIN}..={N_MAX})"
         ))
     };
     let (a, b) = match parse_range(s) {

@@ -3,6 +3,7 @@
 
 use super::spec::{Mode, Spec};
 use super::state::{Acc, RowPaths};
+use crate::bisect::first_true;
 use crate::datapath::{coef_f64, Pipeline, N_MAX, N_MIN};
 use crate::kernel::Kernel;
 
@@ -167,16 +168,7 @@ impl Ctx {
                 let a = n as f64 / 16.0;
                 // smallest code with 1 − a·d > 0 (cs_16 > 0 from there on)
                 let cs_pos = |x: u64| 1.0 - a * (1.0 - x as f64 * inv) > 0.0;
-                let (mut lo, mut hi) = (0u64, one);
-                while lo < hi {
-                    let mid = lo + (hi - lo) / 2;
-                    if cs_pos(mid) {
-                        hi = mid;
-                    } else {
-                        lo = mid + 1;
-                    }
-                }
-                let cs_end = lo;
+                let cs_end = first_true(0, one, cs_pos);
                 let c = self.coef[(n - N_MIN) as usize].abs();
                 let k = self.lobe_scale.max(c * self.out_scale);
                 if !k.is_finite() {

@@ -1,4 +1,4 @@
-//! The sweep's f64 references per input code: cs_16 is [`crate::kernel::stats::cs16_f64`]
+//! The sweep's f64 references per input code: cs_16 is `kernel::stats::cs16_f64`
 //! (four squarings, the same expression in the vector row reduction and in every scalar
 //! path), cos^n is [`cos_n_at`] at a restart and [`CosPow`] over consecutive n.
 //!

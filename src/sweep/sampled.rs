@@ -8,15 +8,7 @@ use super::state::Acc;
 use crate::datapath::{energy_weight, N_MIN};
 use crate::kernel::stats::cs16_f64;
 use crate::kernel::Kernel;
-
-/// One step of SplitMix64.
-fn splitmix(state: &mut u64) -> u64 {
-    *state = state.wrapping_add(0x9E37_79B9_7F4A_7C15);
-    let mut z = *state;
-    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-    z ^ (z >> 31)
-}
+use crate::rng::SplitMix64;
 
 /// Buffers of one evaluation batch.
 struct Batch {
@@ -52,14 +44,14 @@ impl Ctx {
         let n_count = (self.spec.n_hi - self.spec.n_lo + 1) as u64;
         let codes = self.one + 1;
         let k = samples.div_ceil(n_count).clamp(1, codes);
-        let mut rng = seed ^ (n as u64).wrapping_mul(0xA076_1D64_78BD_642F);
+        let mut rng = SplitMix64::new(seed ^ (n as u64).wrapping_mul(0xA076_1D64_78BD_642F));
         // pairs (x − 1, x): even index the neighbour, odd index the sample
         let mut b = Batch::new(2 * k as usize, self.nl_one);
         let mut weight = vec![0u128; k as usize];
         for j in 0..k {
             let lo = j * codes / k;
             let hi = (j + 1) * codes / k;
-            let x = lo + splitmix(&mut rng) % (hi - lo);
+            let x = lo + rng.next_u64() % (hi - lo);
             b.x[2 * j as usize] = x.saturating_sub(1);
             b.x[2 * j as usize + 1] = x;
             let half_cells = 2 * (hi - lo) - (lo == 0) as u64 - (hi == codes) as u64;

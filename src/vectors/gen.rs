@@ -4,6 +4,7 @@
 
 use super::CoverageClass;
 use crate::datapath::{HardCase, Pipeline, N_COUNT, N_MIN};
+use crate::rng::SplitMix64;
 
 /// Vectors per generation chunk.
 pub(crate) const CHUNK: usize = 1 << 16;
@@ -15,44 +16,6 @@ pub const MAX_EXHAUSTIVE: u64 = 1 << 28;
 const LIT_EIGHTHS: u64 = 7;
 /// ... and how many of those are concentrated towards the peak (d near 0).
 const PEAK_EIGHTHS: u64 = 6;
-
-/// SplitMix64: a small, fixed, portable generator (the bytes of a golden set must not change
-/// when a dependency does).
-///
-/// ```
-/// use glint::vectors::SplitMix64;
-/// // the published reference outputs of SplitMix64 for seed 1234567
-/// let mut g = SplitMix64::new(1234567);
-/// let want = [6457827717110365317, 3203168211198807973, 9817491932198370423];
-/// assert_eq!([g.next_u64(), g.next_u64(), g.next_u64()], want);
-/// // below: the high 64 bits of next · bound
-/// let mut g = SplitMix64::new(1234567);
-/// assert_eq!(g.below(10), ((6457827717110365317u128 * 10) >> 64) as u64);
-/// assert_eq!(g.below(1 << 40), 3203168211198807973 >> 24);
-/// ```
-#[derive(Debug, Clone)]
-pub struct SplitMix64(u64);
-
-impl SplitMix64 {
-    /// A generator from a seed.
-    pub fn new(seed: u64) -> SplitMix64 {
-        SplitMix64(seed)
-    }
-
-    /// The next 64 random bits.
-    pub fn next_u64(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
-    }
-
-    /// A number in `0..bound` (multiply-shift; `bound` ≥ 1).
-    pub fn below(&mut self, bound: u64) -> u64 {
-        ((self.next_u64() as u128 * bound as u128) >> 64) as u64
-    }
-}
 
 /// The input plan of a set.
 #[derive(Debug, Clone)]

@@ -41,7 +41,7 @@ mod manifest;
 mod verify;
 
 pub use check::{check_dir, check_set, CheckReport};
-pub use gen::{SplitMix64, MAX_EXHAUSTIVE};
+pub use gen::MAX_EXHAUSTIVE;
 pub use layout::{Field, FieldKind, Layout, VecFormat};
 pub use manifest::{rtl_params, sha256_hex, Coverage, CoverageClass, FileRef, Manifest, Rtl};
 pub use verify::{verify, DutFields, VerifyReport};

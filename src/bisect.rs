@@ -1,0 +1,46 @@
+//! The one bisection of the crate: the first integer at which a monotone predicate holds
+//! (the first lit code of a lobe, the smallest input reaching a stage value, the first code
+//! with a positive cs_16 base).
+
+/// The smallest `x` in `lo..hi` with `pred(x)`, or `hi` when there is none; `pred` must be
+/// monotone (false, then true) over `lo..hi`. Evaluates `pred` about log₂(hi − lo) times,
+/// never at `hi`.
+///
+/// ```
+/// use glint::bisect::first_true;
+/// assert_eq!(first_true(0, 100, |x| x * x >= 50), 8);
+/// assert_eq!(first_true(0, 100, |_| false), 100);
+/// assert_eq!(first_true(5, 100, |_| true), 5);
+/// assert_eq!(first_true(7, 7, |_| unreachable!()), 7);
+/// ```
+pub fn first_true(lo: u64, hi: u64, mut pred: impl FnMut(u64) -> bool) -> u64 {
+    let (mut lo, mut hi) = (lo, hi);
+    while lo < hi {
+        let mid = lo + (hi - lo) / 2;
+        if pred(mid) {
+            hi = mid;
+        } else {
+            lo = mid + 1;
+        }
+    }
+    lo
+}
+
+#[cfg(test)]
+mod tests {
+    use super::first_true;
+
+    /// Against a linear scan, for every threshold of small ranges.
+    #[test]
+    fn agrees_with_a_linear_scan() {
+        for lo in 0..20u64 {
+            for hi in lo..40 {
+                for t in 0..45u64 {
+                    let want = (lo..hi).find(|&x| x >= t).unwrap_or(hi);
+                    assert_eq!(first_true(lo, hi, |x| x >= t), want, "{lo}..{hi} at {t}");
+                }
+            }
+        }
+        assert_eq!(first_true(0, u64::MAX, |x| x >= u64::MAX - 3), u64::MAX - 3);
+    }
+}
