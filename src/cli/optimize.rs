@@ -50,17 +50,20 @@ pub fn run(a: OptimizeArgs) -> Result<i32> {
     pr.check()?;
     let res = search(&pr, |i, total| {
         if i % 64 == 0 {
-            eprint!("\rglint optimize: {i}/{total} configs by cost");
+            let _ = std::io::Write::write_fmt(
+                &mut std::io::stderr(),
+                format_args!("\rglint optimize: {i}/{total} configs by cost"),
+            );
         }
     })?;
-    eprintln!();
+    errln!();
     let (ok, f) = match res {
         Ok(f) => (true, f),
         Err(f) => (false, f),
     };
     let (err, x, n) = f.error;
     if !ok {
-        eprintln!(
+        errln!(
             "glint: no config meets {} LSB; the closest: {} LSB at x code {x}, n {n}: {}",
             a.target_lsb,
             err,
@@ -79,7 +82,7 @@ pub fn run(a: OptimizeArgs) -> Result<i32> {
         "cost_bits": f.cost,
         "target_lsb": a.target_lsb,
         "n": [lo, hi],
-        "samples": ((1u64 << p.f_in) + 1) * (hi - lo + 1) as u64,
+        "samples": ((1u64 << p.f_in()) + 1) * (hi - lo + 1) as u64,
         "max_error_lsb": err,
         "argmax": {"x_bits": x, "n": n},
         "replay": format!("glint eval --config {} --n {n} --x-bits {x}", best_path.display()),
@@ -92,7 +95,7 @@ pub fn run(a: OptimizeArgs) -> Result<i32> {
         &(serde_json::to_string_pretty(&proof).unwrap() + "\n"),
     )
     .map_err(|e| Error::io(&proof_path, e))?;
-    println!(
+    outln!(
         "best: {} bits, max error {err:.4} LSB at x code {x}, n {n} ({} configs swept) -> {}",
         f.cost,
         f.swept,

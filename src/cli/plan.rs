@@ -163,7 +163,7 @@ pub fn run(a: PlanArgs) -> Result<i32> {
     }
     write(&dir.join("plan.json"), &plan.to_json(), false)?;
     match calibration {
-        Some(c) => eprintln!(
+        Some(c) => errln!(
             "glint plan: {} shards of about {} samples, {:.3} s each at {:.3e} samples/s \
              (calibrated: {} samples in {:.2} s on {} threads)",
             plan.shards,
@@ -174,11 +174,13 @@ pub fn run(a: PlanArgs) -> Result<i32> {
             c.seconds,
             c.threads
         ),
-        None => eprintln!(
+        None => errln!(
             "glint plan: {} shards of about {} samples, {:.3} s each at {rate:.3e} samples/s",
-            plan.shards, plan.samples_per_shard, plan.est_seconds_per_shard
+            plan.shards,
+            plan.samples_per_shard,
+            plan.est_seconds_per_shard
         ),
     }
-    println!("{}", dir.join("plan.json").display());
+    outln!("{}", dir.join("plan.json").display());
     Ok(0)
 }
