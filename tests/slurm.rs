@@ -397,13 +397,14 @@ fn sharded_sweep_on_a_slurm_array_merges_to_the_unsharded_run() {
     let merged = work.join("merged");
     let mut merge = vec!["merge"];
     merge.extend(shards.iter().map(|d| d.to_str().unwrap()));
-    merge.extend(["--out", merged.to_str().unwrap()]);
+    // the hardware columns (synthesis) are not what this test compares
+    merge.extend(["--out", merged.to_str().unwrap(), "--no-hw"]);
     glint_ok(&merge);
 
     let whole = work.join("whole");
     let mut sweep = vec!["sweep"];
     sweep.extend(SWEEP);
-    sweep.extend(["--out", whole.to_str().unwrap(), "--quiet"]);
+    sweep.extend(["--out", whole.to_str().unwrap(), "--quiet", "--no-hw"]);
     glint_ok(&sweep);
 
     assert_same_sweep(&merged, &whole);

@@ -38,6 +38,7 @@ fn sweep_writes_parseable_report_and_shards_merge_to_it() {
         "--n",
         "16..=200",
         "--quiet",
+        "--no-hw",
     ];
     let whole = tmp("whole");
     let mut a = base.to_vec();
@@ -106,7 +107,7 @@ fn sweep_writes_parseable_report_and_shards_merge_to_it() {
     let merged = tmp("merged");
     let mut a = vec!["merge"];
     a.extend(dirs.iter().map(|d| d.to_str().unwrap()));
-    a.extend(["--out", merged.to_str().unwrap()]);
+    a.extend(["--out", merged.to_str().unwrap(), "--no-hw"]);
     let (code, _, err) = glint(&a);
     assert_eq!(code, 0, "{err}");
     assert_eq!(metrics(json(&merged.join("report.json"))), metrics(r));
@@ -134,7 +135,7 @@ fn bad_input_is_one_line_exit_2_and_writes_nothing() {
         vec!["--config", "no-such-config"],
     ] {
         let d = tmp("bad");
-        let mut a = vec!["sweep", "--quiet", "--out", d.to_str().unwrap()];
+        let mut a = vec!["sweep", "--quiet", "--no-hw", "--out", d.to_str().unwrap()];
         a.extend(bad.iter());
         let (code, out, err) = glint(&a);
         assert_eq!(code, 2, "{bad:?}: {err}");

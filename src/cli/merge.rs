@@ -15,6 +15,9 @@ pub struct MergeArgs {
     /// Output directory of the merged report.
     #[arg(long)]
     out: PathBuf,
+    /// Skip the hardware columns (`glint hw` on iCE40 and ECP5, cached).
+    #[arg(long)]
+    no_hw: bool,
 }
 
 pub fn run(a: MergeArgs) -> Result<i32> {
@@ -28,7 +31,7 @@ pub fn run(a: MergeArgs) -> Result<i32> {
         states.push(s);
     }
     let merged = sweep::merge(&states)?;
-    write_outputs(&a.out, &merged, t.elapsed().as_secs_f64())?;
+    write_outputs(&a.out, &merged, t.elapsed().as_secs_f64(), a.no_hw)?;
     println!("{}", a.out.join("report.md").display());
     Ok(0)
 }

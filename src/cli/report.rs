@@ -29,6 +29,9 @@ pub struct ReportArgs {
     /// No progress bar.
     #[arg(long)]
     quiet: bool,
+    /// Skip the hardware columns (`glint hw` on iCE40 and ECP5, cached).
+    #[arg(long)]
+    no_hw: bool,
 }
 
 pub fn run(a: ReportArgs) -> Result<i32> {
@@ -48,6 +51,7 @@ pub fn run(a: ReportArgs) -> Result<i32> {
     let state = sweep::run(&cfgs, &spec, Shard::ALL, &|k| bar.inc(k))?;
     bar.finish();
     let mut report = glint::report::build(&state, true)?;
+    report.add_hw(a.no_hw, &a.out.join("hw-logs"));
     report.energy = glint::report::energy_table(&ENERGY_WIDTHS, &rounds)?;
     report.elapsed_s = t.elapsed().as_secs_f64();
     let io = |e| Error::io(&a.out, e);

@@ -45,6 +45,9 @@ pub struct SweepArgs {
     /// No progress bar.
     #[arg(long)]
     quiet: bool,
+    /// Skip the hardware columns (`glint hw` on iCE40 and ECP5, cached).
+    #[arg(long)]
+    no_hw: bool,
 }
 
 /// A progress bar on stderr, shown only when stderr is a terminal, not `quiet`, and the run
@@ -88,9 +91,11 @@ impl Bar {
     }
 }
 
-/// Write a state, its report and plots into `dir`.
-pub fn write_outputs(dir: &Path, state: &State, elapsed: f64) -> Result<()> {
+/// Write a state, its report and plots into `dir`; `no_hw` skips the hardware columns (else
+/// `glint hw` runs for the family, its logs under `dir/hw-logs`).
+pub fn write_outputs(dir: &Path, state: &State, elapsed: f64, no_hw: bool) -> Result<()> {
     let mut report = glint::report::build(state, true)?;
+    report.add_hw(no_hw, &dir.join("hw-logs"));
     report.elapsed_s = elapsed;
     glint::report::write(dir, &report).map_err(|e| Error::io(dir, e))?;
     let json = serde_json::to_string(state).expect("serializable");
@@ -138,7 +143,9 @@ pub fn run(a: SweepArgs) -> Result<i32> {
     let bar = Bar::new(total, a.quiet);
     let state = sweep::run(&cfgs, &spec, shard, &|k| bar.inc(k))?;
     bar.finish();
-    write_outputs(&a.out, &state, t.elapsed().as_secs_f64())?;
+    // a shard's report is partial: the hardware columns come with `glint merge`
+    let no_hw = a.no_hw || shard != Shard::ALL;
+    write_outputs(&a.out, &state, t.elapsed().as_secs_f64(), no_hw)?;
     println!("{}", a.out.join("report.md").display());
     Ok(0)
 }

@@ -247,6 +247,10 @@ pub fn parse_json<T: serde::de::DeserializeOwned>(text: &str) -> std::result::Re
 
 /// The names of the built-in presets.
 pub const PRESETS: [&str; 4] = ["q8", "q12", "q16", "q24"];
+/// The narrowest `qN` preset.
+pub const PRESET_MIN_FRAC: u32 = 4;
+/// The widest `qN` preset.
+pub const PRESET_MAX_FRAC: u32 = 48;
 
 impl Config {
     /// A config with `frac` fraction bits and the same rounding at every stage, the given model
@@ -283,26 +287,41 @@ impl Config {
         }
     }
 
-    /// A built-in preset: `q8`, `q12`, `q16`, `q24` (that many fraction bits everywhere,
-    /// `trunc`, Phong, paper coefficients).
+    /// A built-in preset: `qN` (N = 4..=48 fraction bits everywhere, `trunc`, Phong, paper
+    /// coefficients) and `qN-ROUNDING` (the same with every rounding stage in that mode, e.g.
+    /// `q20-half-even`). Every uniform config a report names is one of these, so its replay
+    /// lines run as printed. The name is kept as given.
     ///
     /// ```
-    /// let q = glint::datapath::Config::preset("q16").unwrap();
+    /// use glint::{datapath::Config, format::Round};
+    /// let q = Config::preset("q16").unwrap();
     /// assert_eq!(q.input.frac, 16);
-    /// assert!(glint::datapath::Config::preset("q17").is_none());
+    /// let h = Config::preset("q20-half-even").unwrap();
+    /// assert!(h.square.iter().all(|s| s.frac == 20 && s.round == Round::HalfEven));
+    /// assert_eq!(Config::preset("q17-trunc").unwrap().square, Config::preset("q17").unwrap().square);
+    /// assert!(Config::preset("q3").is_none() && Config::preset("q49").is_none());
+    /// assert!(Config::preset("q16-nearest").is_none() && Config::preset("q016").is_none());
     /// ```
     pub fn preset(name: &str) -> Option<Config> {
-        let frac = match name {
-            "q8" => 8,
-            "q12" => 12,
-            "q16" => 16,
-            "q24" => 24,
-            _ => return None,
+        let rest = name.strip_prefix('q')?;
+        let (digits, round) = match rest.split_once('-') {
+            Some((d, r)) => (d, Round::ALL.into_iter().find(|x| x.name() == r)?),
+            None => (rest, Round::Trunc),
         };
+        if digits.is_empty()
+            || digits.starts_with('0')
+            || !digits.bytes().all(|b| b.is_ascii_digit())
+        {
+            return None;
+        }
+        let frac: u32 = digits.parse().ok()?;
+        if !(PRESET_MIN_FRAC..=PRESET_MAX_FRAC).contains(&frac) {
+            return None;
+        }
         Some(Config::uniform(
             name,
             frac,
-            Round::Trunc,
+            round,
             Model::Phong,
             CoefSource::Paper,
         ))
@@ -329,7 +348,7 @@ impl Config {
         }
         let text = std::fs::read_to_string(spec).map_err(|e| {
             Error::Invalid(format!(
-                "--config {spec}: not a preset ({}) and not a readable file: {e}",
+                "--config {spec}: not a preset ({}, any qN with N = {PRESET_MIN_FRAC}..={PRESET_MAX_FRAC}, qN-ROUNDING) and not a readable file: {e}",
                 PRESETS.join(", ")
             ))
         })?;

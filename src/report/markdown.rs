@@ -26,26 +26,75 @@ impl Report {
             s,
             "\n## Plots\n\n- `max_error_vs_width.svg`: max lobe error vs width per rounding (log scale)\n\
              - `error_over_x.svg`: lobe error over x at the worst n of the worst config\n\
-             - `accuracy_cost.svg`: max error against simulation cost, with the Pareto front\n"
+             - `accuracy_cost.svg`: max error against simulation cost (glint's own, not hardware), with the Pareto front\n\
+             - `cost_ice40_lut4.svg`, `cost_ecp5_dsp_lut.svg`, `cost_ice40_latency.svg`: max error against iCE40 LUT4, ECP5 DSP+LUT and iCE40 latency, each point named, Pareto-optimal configs marked (when hardware figures exist)\n"
         );
         s
     }
 
-    /// Title, legend and the first table: one row per config, the lobe against cs_16.
+    /// Title, the headline table (one row per config: error, effective bits, bound, albedo,
+    /// hardware cost), one line per column, the notes and the recommendation.
     fn write_summary(&self, s: &mut String) {
         let _ = writeln!(s, "# glint word-width report\n");
         let _ = writeln!(
             s,
-            "glint {}, n = {}..={}. Errors of the **lobe** (sq4) against f64 cs_16 at the same \
-             quantized input; bound = analytic bound on that error (`loose` when > {LOOSE_FACTOR}× \
-             the measured max); albedo = max over n of the output's hemispherical reflectance \
-             (N·L = 1), **> 1 gains energy**.\n",
+            "glint {}, n = {}..={}.\n",
             self.glint_version, self.n_range[0], self.n_range[1]
         );
-        let _ = writeln!(s, "| config | width | rounding | samples | max err | max LSB | faithful | bound | bound/max | ns/sample | max albedo |");
-        let _ = writeln!(s, "|---|---|---|---|---|---|---|---|---|---|---|");
+        let _ = writeln!(s, "| config | width | rounding | samples | max err (lobe LSB) | eff. bits vs cs_16 | eff. bits vs cos^n | faithful | bound (bound/max) | output max LSB | max albedo | iCE40 LUT4 | iCE40 Fmax MHz | iCE40 latency ns | ECP5 DSP+LUT | sim ns/sample |");
+        let _ = writeln!(
+            s,
+            "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"
+        );
         for c in &self.configs {
             let _ = writeln!(s, "{}", summary_row(c));
+        }
+        let _ = writeln!(
+            s,
+            "\n- **samples**: inputs evaluated; `(all)` every x code × every n, `(sampled)†` stratified \
+             sampling plus the hard cases.\n\
+             - **max err (lobe LSB)**: max |lobe − cs_16| (the lobe is sq4, before the coefficient), \
+             absolute and in LSBs of the lobe.\n\
+             - **eff. bits vs cs_16**: −log2 max |lobe − cs_16|: the lobe's correct bits against the \
+             function the datapath approximates (quantization only).\n\
+             - **eff. bits vs cos^n**: −log2 max |lobe − cos^n|: against the ideal Phong lobe \
+             (quantization + the cs_16 approximation, ≈ 1.7·10⁻² at worst, so ≈ 5.9 bits at best).\n\
+             - **faithful**: share of samples with |lobe − cs_16| < 1 lobe LSB.\n\
+             - **bound (bound/max)**: the analytic bound on |lobe − cs_16| and its ratio to the \
+             measured max (`loose` above {LOOSE_FACTOR}×; **EXCEEDED** would be a bug).\n\
+             - **output max LSB**: max |out − coef_f64 · cs_16| in output LSBs (N·L = 1). It is larger \
+             than the lobe's because the coefficient c(n) = (n + 2)/2π multiplies the lobe error: up \
+             to ≈ 163 at n = 1024.\n\
+             - **max albedo**: max over n of the output's hemispherical reflectance; **> 1 gains energy**.\n\
+             - **iCE40 LUT4 / Fmax / latency**: `glint hw` on an iCE40 HX8K (Yosys + nextpnr-ice40): \
+             LUT4 count, post-route Fmax, pipeline latency in ns at Fmax.\n\
+             - **ECP5 DSP+LUT**: `glint hw` on an ECP5 25K: hard multipliers + LUT4 (`d+l`).\n\
+             - **sim ns/sample**: single-thread cost of glint's own simulation (`Kernel::eval`), \
+             not a hardware figure.\n"
+        );
+        if self.configs.iter().any(|c| c.estimated) {
+            let _ = writeln!(
+                s,
+                "† estimated: the error figures of this config come from stratified sampling (its \
+                 codes × n exceed the exhaustive rule, 2³⁰ samples), not from every input; the true \
+                 maximum may be larger.\n"
+            );
+        }
+        for n in &self.hw_notes {
+            let _ = writeln!(s, "- hardware: {n}");
+        }
+        if !self.hw_notes.is_empty() {
+            let _ = writeln!(s);
+        }
+        if !self.recommendations.is_empty() {
+            let _ = writeln!(s, "## Recommendation\n");
+            let _ = writeln!(
+                s,
+                "Faithful to B bits: max |lobe error| < 2^-B, over every n and x swept.\n"
+            );
+            for r in &self.recommendations {
+                let _ = writeln!(s, "- {}", r.sentence);
+            }
         }
     }
 
@@ -186,28 +235,42 @@ impl Report {
     }
 }
 
-/// A row of the first table.
+/// `-`, or the value.
+fn opt<T: std::fmt::Display>(v: Option<T>) -> String {
+    v.map_or("-".into(), |v| v.to_string())
+}
+
+/// A row of the headline table.
 fn summary_row(c: &ConfigReport) -> String {
+    let dag = if c.estimated { "†" } else { "" };
+    let h = c.hw.clone().unwrap_or_default();
     format!(
-        "| {} | {} | {} | {}{} | {} | {:.3} | {:.2}% | {} | {:.2}{}{} | {:.2} | {} |",
+        "| {} | {} | {} | {}{} | {}{dag} ({:.3}) | {:.2}{dag} | {:.2}{dag} | {:.2}%{dag} | {} ({:.2}{}{}) | {:.3}{dag} | {} | {} | {} | {} | {} | {:.2} |",
         c.name,
         c.width,
         c.rounding,
         c.samples,
-        if c.exhaustive { " (all)" } else { " (sampled)" },
+        if c.exhaustive { " (all)" } else { " (sampled)†" },
         fmt_e(c.vs_cs16.max_abs),
         c.vs_cs16.max_lsb,
+        c.effective_bits_cs16,
+        c.effective_bits_cos_n,
         100.0 * c.faithful_fraction,
         fmt_e(c.bound),
         c.bound_ratio,
         if c.bound_loose { " loose" } else { "" },
         if c.bound_holds { "" } else { " **EXCEEDED**" },
-        c.ns_per_sample,
+        c.output.vs_cs16.max_lsb,
         match c.max_albedo {
             Some(a) if a > 1.0 => format!("**{a:.4}** (n={})", c.max_albedo_n.unwrap()),
             Some(a) => format!("{a:.4}"),
             None => "-".into(),
-        }
+        },
+        if h.ice40_fits == Some(false) { "does not fit".into() } else { opt(h.ice40_lut4) },
+        opt(h.ice40_fmax_mhz.map(|v| format!("{v:.1}"))),
+        opt(h.ice40_latency_ns.map(|v| format!("{v:.1}"))),
+        opt(h.ecp5_dsp.zip(h.ecp5_lut4).map(|(d, l)| format!("{d}+{l}"))),
+        c.ns_per_sample,
     )
 }
 

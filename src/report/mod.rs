@@ -6,10 +6,12 @@
 //! report.md, `svg` draws the plots.
 
 mod attribution;
+mod cost;
 mod markdown;
 mod svg;
 
 pub use attribution::{Attribution, AttributionReport, AttributionTarget};
+pub use cost::{attach as attach_hw, recommend, HwCost, Recommendation, TARGETS as HW_TARGETS};
 
 use crate::datapath::{albedo_of_sum, CoefSource, Config, Pipeline, N_MIN};
 use crate::format::Round;
@@ -34,7 +36,8 @@ pub struct Worst {
     pub nl_bits: Option<String>,
     /// The signed error there, in output LSBs.
     pub err_lsb: f64,
-    /// `glint eval` arguments that replay it (with `--config` the config's JSON).
+    /// The `glint eval` command that replays it, run in the report's directory (`--config` is
+    /// the preset, or `configs/NAME.json` written beside the report).
     pub replay: String,
 }
 
@@ -63,8 +66,8 @@ pub struct Metrics {
 
 impl Metrics {
     /// `frac`: fraction bits of the compared output; `nl_frac`: of the N·L input (for the
-    /// replay line).
-    fn new(s: &Stats, frac: u32, nl_frac: u32) -> Metrics {
+    /// replay line); `config_arg`: the `--config` argument that names the config.
+    fn new(s: &Stats, frac: u32, nl_frac: u32, config_arg: &str) -> Metrics {
         let lsb = (-(frac as f64)).exp2();
         let c = s.count.max(1) as f64;
         Metrics {
@@ -82,7 +85,7 @@ impl Metrics {
                 nl_bits: a.nl.map(|v| format!("{v:#x}")),
                 err_lsb: a.err_lsb,
                 replay: format!(
-                    "--n {} --x-bits {:#x}{}",
+                    "glint eval --config {config_arg} --n {} --x-bits {:#x}{}",
                     a.n,
                     a.x,
                     a.nl.map_or(String::new(), |v| format!(
@@ -119,6 +122,14 @@ pub struct ConfigReport {
     pub samples: u64,
     /// Every input code × every n (else stratified sampling plus the hard cases).
     pub exhaustive: bool,
+    /// The error figures are estimates (sampled, not every input): marked † in report.md.
+    pub estimated: bool,
+    /// Effective bits of the lobe against cs_16: −log2 max |error|.
+    pub effective_bits_cs16: f64,
+    /// Effective bits of the lobe against cos^n: −log2 max |error|.
+    pub effective_bits_cos_n: f64,
+    /// Hardware figures (`glint::hw`), when they were asked for.
+    pub hw: Option<HwCost>,
     /// The lobe (sq4) against f64 cs_16 at the same input.
     pub vs_cs16: Metrics,
     /// The lobe against f64 cos^n.
@@ -187,6 +198,10 @@ pub struct Report {
     pub configs: Vec<ConfigReport>,
     /// Paper, exact and safe coefficients side by side (only `glint report` fills it).
     pub energy: Vec<EnergyRow>,
+    /// Why hardware columns are empty (tools missing, `--no-hw`), with the install commands.
+    pub hw_notes: Vec<String>,
+    /// The cheapest config meeting each default target.
+    pub recommendations: Vec<Recommendation>,
     /// Wall time of the run in seconds (not part of the metrics).
     pub elapsed_s: f64,
 }
@@ -231,6 +246,16 @@ pub fn ns_per_sample(p: &Pipeline) -> f64 {
     best
 }
 
+/// The `--config` argument that names `c`: its name when that is a preset with the same
+/// contents, else `configs/NAME.json` (which [`write`] puts beside the report).
+pub fn config_arg(c: &Config) -> String {
+    if Config::preset(&c.name).is_some_and(|p| p.normalized() == c.normalized()) {
+        c.name.clone()
+    } else {
+        format!("configs/{}.json", c.name)
+    }
+}
+
 /// Derive the report of a (merged) sweep state. `timing` measures `ns_per_sample` (set it to
 /// false for reproducible output; the field is then 0).
 pub fn build(state: &State, timing: bool) -> crate::Result<Report> {
@@ -240,7 +265,8 @@ pub fn build(state: &State, timing: bool) -> crate::Result<Report> {
         let a = &run.acc;
         let (lf, of) = (p.lobe_format().frac, p.out_format().frac);
         let nlf = p.nl.as_ref().map_or(0, |s| s.input_frac);
-        let vs_cs16 = Metrics::new(&a.lobe_cs16, lf, nlf);
+        let ca = config_arg(&run.config);
+        let vs_cs16 = Metrics::new(&a.lobe_cs16, lf, nlf, &ca);
         let bound = p.lobe_error_bound();
         let measured = vs_cs16.max_abs;
         let albedo: Vec<f64> = (state.spec.n_lo..=state.spec.n_hi)
@@ -264,12 +290,16 @@ pub fn build(state: &State, timing: bool) -> crate::Result<Report> {
             rounding: rounding_label(&run.config),
             samples: a.lobe_cs16.count,
             exhaustive: run.mode == Mode::Exhaustive,
+            estimated: run.mode != Mode::Exhaustive,
+            effective_bits_cs16: -vs_cs16.max_abs.log2(),
+            effective_bits_cos_n: -a.lobe_cos_n.max_lsb.log2() + lf as f64,
+            hw: None,
             faithful_fraction: vs_cs16.faithful_fraction,
             exact_fraction: vs_cs16.exact_fraction,
-            vs_cos_n: Metrics::new(&a.lobe_cos_n, lf, nlf),
+            vs_cos_n: Metrics::new(&a.lobe_cos_n, lf, nlf, &ca),
             output: Pair {
-                vs_cs16: Metrics::new(&a.out_cs16, of, nlf),
-                vs_cos_n: Metrics::new(&a.out_cos_n, of, nlf),
+                vs_cs16: Metrics::new(&a.out_cs16, of, nlf, &ca),
+                vs_cos_n: Metrics::new(&a.out_cos_n, of, nlf, &ca),
             },
             vs_cs16,
             monotonic_violations: a.lobe_decreases,
@@ -296,13 +326,17 @@ pub fn build(state: &State, timing: bool) -> crate::Result<Report> {
             attribution: worst.and_then(|w| attribution::attribution(&p, w.n as u32, w.x)),
         });
     }
-    Ok(Report {
+    let mut r = Report {
         glint_version: env!("CARGO_PKG_VERSION").into(),
         n_range: [state.spec.n_lo, state.spec.n_hi],
         configs,
         energy: vec![],
+        hw_notes: vec![],
+        recommendations: vec![],
         elapsed_s: 0.0,
-    })
+    };
+    r.recommendations = recommend(&r);
+    Ok(r)
 }
 
 /// The energy table: for each `(width, rounding)` and model, the max and min over n of the
@@ -344,6 +378,18 @@ pub fn energy_table(widths: &[u32], roundings: &[Round]) -> crate::Result<Vec<En
 }
 
 impl Report {
+    /// Run `glint::hw` for the configs (see [`attach_hw`]) and recompute the recommendation
+    /// by iCE40 LUT4; `skip` (`--no-hw`) only notes that the columns were not asked for.
+    pub fn add_hw(&mut self, skip: bool, logs_dir: &Path) {
+        if skip {
+            self.hw_notes
+                .push("hardware columns skipped (--no-hw)".into());
+        } else {
+            attach_hw(self, logs_dir);
+        }
+        self.recommendations = recommend(self);
+    }
+
     /// The JSON text.
     pub fn to_json(&self) -> String {
         serde_json::to_string_pretty(self).expect("serializable")
@@ -358,11 +404,20 @@ pub fn write_atomic(path: &Path, contents: &str) -> std::io::Result<()> {
     std::fs::rename(&tmp, path)
 }
 
-/// Write `report.json`, `report.md` and the SVG plots into `dir` (created if missing).
+/// Write `report.json`, `report.md`, the SVG plots and `configs/NAME.json` of every config
+/// that is not a preset into `dir` (created if missing).
 pub fn write(dir: &Path, r: &Report) -> std::io::Result<()> {
     std::fs::create_dir_all(dir)?;
     write_atomic(&dir.join("report.json"), &r.to_json())?;
     write_atomic(&dir.join("report.md"), &r.to_markdown())?;
+    for c in &r.configs {
+        let arg = config_arg(&c.config);
+        if arg != c.name {
+            std::fs::create_dir_all(dir.join("configs"))?;
+            let json = serde_json::to_string_pretty(&c.config).expect("serializable");
+            write_atomic(&dir.join(arg), &json)?;
+        }
+    }
     for (name, text) in svg::plots(r) {
         write_atomic(&dir.join(name), &text)?;
     }

@@ -20,6 +20,22 @@ struct Series {
     name: String,
     pts: Vec<(f64, f64)>,
     line: bool,
+    /// One label per point (drawn beside it), or empty.
+    labels: Vec<String>,
+    /// Dash pattern of the line (`None`: solid).
+    dash: Option<&'static str>,
+}
+
+impl Series {
+    fn new(name: impl Into<String>, pts: Vec<(f64, f64)>, line: bool) -> Series {
+        Series {
+            name: name.into(),
+            pts,
+            line,
+            labels: vec![],
+            dash: None,
+        }
+    }
 }
 
 fn esc(s: &str) -> String {
@@ -36,6 +52,8 @@ fn plottable(p: &(f64, f64), log_y: bool) -> bool {
 /// The data ranges of a chart and the mapping to pixels (the y range in log10 on a log axis).
 struct Frame {
     log_y: bool,
+    /// Explicit x ticks (e.g. the data's widths); empty: six even steps.
+    x_ticks: Vec<f64>,
     x0: f64,
     x1: f64,
     y0: f64,
@@ -47,6 +65,7 @@ impl Frame {
     fn new(series: &[Series], log_y: bool) -> Frame {
         let mut f = Frame {
             log_y,
+            x_ticks: vec![],
             x0: f64::MAX,
             x1: f64::MIN,
             y0: f64::MAX,
@@ -120,11 +139,15 @@ impl Frame {
         }
     }
 
-    /// The x grid lines and labels (six even steps).
+    /// The x grid lines and labels (the explicit ticks, else six even steps).
     fn write_x_ticks(&self, s: &mut String) {
         let (x0, x1) = (self.x0, self.x1);
-        for i in 0..=5 {
-            let t = x0 + (x1 - x0) * i as f64 / 5.0;
+        let ticks: Vec<f64> = if self.x_ticks.is_empty() {
+            (0..=5).map(|i| x0 + (x1 - x0) * i as f64 / 5.0).collect()
+        } else {
+            self.x_ticks.clone()
+        };
+        for t in ticks {
             let x = self.px(t);
             let _ = writeln!(
                 s,
@@ -155,20 +178,46 @@ impl Frame {
                 .iter()
                 .map(|&(x, y)| format!("{:.1},{:.1}", self.px(x), self.py(y)))
                 .collect();
+            let dash = se
+                .dash
+                .map_or(String::new(), |d| format!(r#" stroke-dasharray="{d}""#));
             let _ = writeln!(
                 s,
-                r#"<polyline fill="none" stroke="{c}" stroke-width="1.5" points="{}"/>"#,
+                r#"<polyline fill="none" stroke="{c}" stroke-width="1.5"{dash} points="{}"/>"#,
                 d.join(" ")
             );
         }
         if !se.line || p.len() <= 64 {
-            for &(x, y) in &p {
-                let _ = writeln!(
-                    s,
-                    r#"<circle cx="{:.1}" cy="{:.1}" r="3" fill="{c}"/>"#,
-                    self.px(x),
-                    self.py(y)
-                );
+            for (k, &(x, y)) in p.iter().enumerate() {
+                let (cx, cy) = (self.px(x), self.py(y));
+                // a different marker per series, so overlapping series stay distinguishable
+                let _ = match i % 3 {
+                    0 => writeln!(
+                        s,
+                        r#"<circle cx="{cx:.1}" cy="{cy:.1}" r="3.5" fill="{c}"/>"#
+                    ),
+                    1 => writeln!(
+                        s,
+                        r#"<rect x="{:.1}" y="{:.1}" width="7" height="7" fill="none" stroke="{c}" stroke-width="1.5"/>"#,
+                        cx - 3.5,
+                        cy - 3.5
+                    ),
+                    _ => writeln!(
+                        s,
+                        r#"<path d="M{:.1},{:.1} l4,7 h-8 z" fill="{c}"/>"#,
+                        cx,
+                        cy - 4.5
+                    ),
+                };
+                if let Some(l) = se.labels.get(k) {
+                    let _ = writeln!(
+                        s,
+                        r#"<text x="{:.1}" y="{:.1}" font-size="10" fill="{c}">{}</text>"#,
+                        cx + 6.0,
+                        cy - 5.0 + 11.0 * (k % 2) as f64,
+                        esc(l)
+                    );
+                }
             }
         }
         let ly = T + 16.0 + 18.0 * i as f64;
@@ -185,7 +234,19 @@ impl Frame {
 }
 
 fn chart(title: &str, xl: &str, yl: &str, log_y: bool, series: &[Series]) -> String {
-    let f = Frame::new(series, log_y);
+    chart_ticks(title, xl, yl, log_y, series, vec![])
+}
+
+fn chart_ticks(
+    title: &str,
+    xl: &str,
+    yl: &str,
+    log_y: bool,
+    series: &[Series],
+    x_ticks: Vec<f64>,
+) -> String {
+    let mut f = Frame::new(series, log_y);
+    f.x_ticks = x_ticks;
     let mut s = String::new();
     let _ = writeln!(
         s,
@@ -234,6 +295,7 @@ pub(super) fn plots(r: &Report) -> Vec<(String, String)> {
         out.push(("error_over_x.svg".into(), svg));
     }
     out.push(("accuracy_cost.svg".into(), cost_plot(r)));
+    out.extend(hw_plots(r));
     out
 }
 
@@ -256,23 +318,28 @@ fn width_plot(r: &Report) -> String {
     rounds.dedup();
     let mut series: Vec<Series> = rounds
         .iter()
-        .map(|rd| Series {
-            name: format!("{rd} (measured)"),
-            pts: by_width(r, rd, |c| c.vs_cs16.max_abs),
-            line: true,
+        .map(|rd| {
+            Series::new(
+                format!("{rd} (measured)"),
+                by_width(r, rd, |c| c.vs_cs16.max_abs),
+                true,
+            )
         })
         .collect();
     series.extend(rounds.iter().map(|rd| Series {
-        name: format!("{rd} (bound)"),
-        pts: by_width(r, rd, |c| c.bound),
-        line: true,
+        dash: Some("6 4"),
+        ..Series::new(format!("{rd} (bound)"), by_width(r, rd, |c| c.bound), true)
     }));
-    chart(
+    let mut widths: Vec<f64> = r.configs.iter().map(|c| c.width as f64).collect();
+    widths.sort_by(f64::total_cmp);
+    widths.dedup();
+    chart_ticks(
         "Max |lobe − cs16| vs width",
         "width (fraction bits)",
         "max abs error (log)",
         true,
         &series,
+        widths,
     )
 }
 
@@ -316,47 +383,103 @@ fn error_over_x_plot(r: &Report) -> Option<String> {
         "x",
         "error (lobe LSBs)",
         false,
-        &[Series {
-            name: format!("n = {n}"),
-            pts,
-            line: true,
-        }],
+        &[Series::new(format!("n = {n}"), pts, true)],
     ))
 }
 
-/// Plot 3: the accuracy–cost front: max error against ns per sample, with the Pareto front.
-fn cost_plot(r: &Report) -> String {
-    let pts: Vec<(f64, f64)> = r
-        .configs
-        .iter()
-        .map(|c| (c.ns_per_sample, c.vs_cs16.max_abs))
-        .collect();
-    let mut sorted = pts.clone();
-    sorted.sort_by(|a, b| a.0.total_cmp(&b.0));
+/// The Pareto-optimal points (no other point is both cheaper and more accurate), by cost.
+fn pareto(pts: &[(f64, f64)]) -> Vec<usize> {
+    let mut idx: Vec<usize> = (0..pts.len()).collect();
+    idx.sort_by(|&a, &b| {
+        pts[a]
+            .0
+            .total_cmp(&pts[b].0)
+            .then(pts[a].1.total_cmp(&pts[b].1))
+    });
     let mut front = vec![];
     let mut best = f64::INFINITY;
-    for p in sorted {
-        if p.1 < best {
-            best = p.1;
-            front.push(p);
+    for i in idx {
+        if pts[i].1 < best {
+            best = pts[i].1;
+            front.push(i);
         }
     }
+    front
+}
+
+/// A scatter of max lobe error against a cost, every point named, the Pareto front marked.
+fn front_plot(title: &str, xl: &str, named: &[(String, f64, f64)]) -> String {
+    let pts: Vec<(f64, f64)> = named.iter().map(|p| (p.1, p.2)).collect();
+    let front = pareto(&pts);
     chart(
-        "Accuracy vs simulation cost",
-        "ns per sample (1 thread)",
-        "max abs lobe error (log)",
+        title,
+        xl,
+        "max abs lobe error vs cs_16 (log)",
         true,
         &[
             Series {
-                name: "configs".into(),
-                pts,
-                line: false,
+                labels: named.iter().map(|p| p.0.clone()).collect(),
+                ..Series::new("configs", pts.clone(), false)
             },
             Series {
-                name: "Pareto front".into(),
-                pts: front,
-                line: true,
+                dash: Some("4 3"),
+                ..Series::new(
+                    "Pareto-optimal",
+                    front.iter().map(|&i| pts[i]).collect(),
+                    true,
+                )
             },
         ],
     )
+}
+
+/// Plot 3: max error against glint's simulation cost (ns per sample), with the Pareto front.
+fn cost_plot(r: &Report) -> String {
+    let named: Vec<(String, f64, f64)> = r
+        .configs
+        .iter()
+        .map(|c| (c.name.clone(), c.ns_per_sample, c.vs_cs16.max_abs))
+        .collect();
+    front_plot(
+        "Accuracy vs simulation cost (glint's model, not hardware)",
+        "simulation ns per sample (1 thread)",
+        &named,
+    )
+}
+
+/// The hardware plots (file name, SVG): one per cost that some config has.
+fn hw_plots(r: &Report) -> Vec<(String, String)> {
+    type Cost = fn(&super::HwCost) -> Option<f64>;
+    let axes: [(&str, &str, &str, Cost); 3] = [
+        (
+            "cost_ice40_lut4.svg",
+            "Accuracy vs iCE40 HX8K LUT4",
+            "iCE40 LUT4",
+            |h| h.ice40_lut4.map(|v| v as f64),
+        ),
+        (
+            "cost_ecp5_dsp_lut.svg",
+            "Accuracy vs ECP5 DSP + LUT4",
+            "ECP5 DSP + LUT4",
+            |h| h.ecp5_dsp_lut().map(|v| v as f64),
+        ),
+        (
+            "cost_ice40_latency.svg",
+            "Accuracy vs iCE40 latency",
+            "iCE40 latency (ns at Fmax)",
+            |h| h.ice40_latency_ns,
+        ),
+    ];
+    let mut out = vec![];
+    for (file, title, xl, f) in axes {
+        let named: Vec<(String, f64, f64)> = r
+            .configs
+            .iter()
+            .filter_map(|c| Some((c.name.clone(), f(c.hw.as_ref()?)?, c.vs_cs16.max_abs)))
+            .collect();
+        if !named.is_empty() {
+            out.push((file.to_string(), front_plot(title, xl, &named)));
+        }
+    }
+    out
 }
