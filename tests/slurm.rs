@@ -340,7 +340,7 @@ fn planned_sweep_on_a_slurm_array_merges_to_the_unsharded_run() {
     let whole = work.join("whole");
     let mut sweep = vec!["sweep"];
     sweep.extend(SWEEP);
-    sweep.extend(["--out", whole.to_str().unwrap(), "--quiet"]);
+    sweep.extend(["--out", whole.to_str().unwrap(), "--quiet", "--no-hw"]);
     glint_ok(&sweep);
 
     assert_same_sweep(&out.join("merged"), &whole);

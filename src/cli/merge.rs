@@ -15,6 +15,13 @@ pub struct MergeArgs {
     /// Output directory of the merged report.
     #[arg(long)]
     out: PathBuf,
+    /// Add the hardware columns and cost plots (`glint hw` on iCE40 and ECP5 for every
+    /// config; cached on disk, but a cold run synthesizes every config: minutes).
+    #[arg(long, conflicts_with = "no_hw")]
+    hw: bool,
+    /// Without the hardware columns (the default).
+    #[arg(long)]
+    no_hw: bool,
 }
 
 pub fn run(a: MergeArgs) -> Result<i32> {
@@ -29,7 +36,7 @@ pub fn run(a: MergeArgs) -> Result<i32> {
     }
     check_shard_set(&states.iter().map(|s| s.shard).collect::<Vec<_>>())?;
     let merged = sweep::merge(&states)?;
-    write_outputs(&a.out, &merged, t.elapsed().as_secs_f64())?;
+    write_outputs(&a.out, &merged, t.elapsed().as_secs_f64(), !a.hw)?;
     outln!("{}", a.out.join("report.md").display());
     Ok(0)
 }

@@ -29,6 +29,13 @@ pub struct ReportArgs {
     /// No progress bar.
     #[arg(long)]
     quiet: bool,
+    /// Add the hardware columns and cost plots (`glint hw` on iCE40 and ECP5 for every
+    /// config; cached on disk, but a cold run synthesizes every config: minutes).
+    #[arg(long, conflicts_with = "no_hw")]
+    hw: bool,
+    /// Without the hardware columns (the default).
+    #[arg(long)]
+    no_hw: bool,
 }
 
 pub fn run(a: ReportArgs) -> Result<i32> {
@@ -48,6 +55,7 @@ pub fn run(a: ReportArgs) -> Result<i32> {
     let state = sweep::run(&cfgs, &spec, Shard::ALL, &|k| bar.inc(k))?;
     bar.finish();
     let mut report = glint::report::build(&state, true)?;
+    report.add_hw(!a.hw, &a.out.join("hw-logs"));
     report.energy = glint::report::energy_table(&ENERGY_WIDTHS, &rounds)?;
     report.elapsed_s = t.elapsed().as_secs_f64();
     let io = |e| Error::io(&a.out, e);
