@@ -12,8 +12,8 @@ mod common;
 /// The max error in LSB of a config over every code and every n, by `Pipeline::eval`.
 fn error_by_eval(c: &Config, n: std::ops::RangeInclusive<u32>) -> f64 {
     let p = Pipeline::new(c).unwrap();
-    let one = 1u64 << p.f_in;
-    let scale = (p.sq[3].to as f64).exp2();
+    let one = 1u64 << p.f_in();
+    let scale = (p.sq()[3].to as f64).exp2();
     let mut worst = 0f64;
     for nn in n {
         for x in 0..=one {
@@ -63,7 +63,7 @@ fn the_winner_equals_a_brute_force_search() {
                 let e = error_by_eval(&f.config, pr.n.clone());
                 assert!((f.error.0 - e).abs() < 1e-9, "{} vs {e}", f.error.0);
                 let p = Pipeline::new(&f.config).unwrap();
-                let one = 1u64 << p.f_in;
+                let one = 1u64 << p.f_in();
                 let (x, n) = (f.error.1, f.error.2);
                 let l = p.eval(x, n, None).unwrap().lobe as f64;
                 let at = (l - cs16(x as f64 / one as f64, n as f64)

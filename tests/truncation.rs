@@ -206,8 +206,8 @@ fn pipeline_eval_chains_the_definition_exhaustively() {
 /// Every kernel entry point on every available ISA equals `Pipeline::eval`.
 fn kernels_match(c: &Config, seed: u64) -> std::result::Result<(), TestCaseError> {
     let p = Pipeline::new(c).unwrap();
-    let one = 1u64 << p.f_in;
-    let nl_one = p.nl.as_ref().map_or(1, |s| 1u64 << s.input_frac);
+    let one = 1u64 << p.f_in();
+    let nl_one = p.nl().map_or(1, |s| 1u64 << s.input_frac);
     let mut s = seed | 1;
     let mut rnd = |m: u64| {
         s ^= s << 13;
@@ -220,7 +220,7 @@ fn kernels_match(c: &Config, seed: u64) -> std::result::Result<(), TestCaseError
     x[..4].copy_from_slice(&[0, 1, one - 1, one]);
     let n: Vec<u16> = (0..len).map(|_| 16 + rnd(1009) as u16).collect();
     let nl: Vec<u64> = (0..len).map(|_| rnd(nl_one + 1)).collect();
-    let nlo = p.nl.as_ref().map(|_| nl.as_slice());
+    let nlo = p.nl().map(|_| nl.as_slice());
     let want: Vec<(u128, u128)> = (0..len)
         .map(|i| {
             let t = p.eval(x[i], n[i] as u32, nlo.map(|v| v[i])).unwrap();
@@ -256,7 +256,7 @@ fn kernels_match(c: &Config, seed: u64) -> std::result::Result<(), TestCaseError
         }
         if k.eval_fits_u32() {
             let (mut l32, mut o32) = (vec![0u32; len], vec![0u32; len]);
-            let nl32o = p.nl.as_ref().map(|_| nl32.as_slice());
+            let nl32o = p.nl().map(|_| nl32.as_slice());
             k.eval_u32(&x32, &n, nl32o, &mut l32, &mut o32);
             for i in 0..len {
                 prop_assert_eq!(
@@ -345,7 +345,7 @@ fn the_bound_covers_the_exhaustive_error_of_truncated_configs() {
         let k = Kernel::new(&p);
         let one = 1u64 << f_in;
         let x: Vec<u64> = (0..=one).collect();
-        let scale = (-(p.sq[3].to as f64)).exp2();
+        let scale = (-(p.sq()[3].to as f64)).exp2();
         let mut worst = 0f64;
         for n in 16..=1024u32 {
             let nv = vec![n as u16; x.len()];
@@ -356,7 +356,7 @@ fn the_bound_covers_the_exhaustive_error_of_truncated_configs() {
                 worst = worst.max(e);
             }
         }
-        assert!(p.sqt.iter().any(|t| t.t > 0), "{c:?}");
+        assert!(p.sqt().iter().any(|t| t.t > 0), "{c:?}");
         assert!(
             worst <= bound * (1.0 + 1e-12) + 1e-15,
             "{c:?}: measured {worst} > bound {bound}"
@@ -386,11 +386,11 @@ fn config_keys_parse_check_and_round_trip() {
     );
     let p = Pipeline::new(&c).unwrap();
     assert_eq!(
-        (p.sqt[0].t, p.sqt[0].c),
+        (p.sqt()[0].t, p.sqt()[0].c),
         (6, stage::mean_compensation(16, 6))
     );
-    assert_eq!((p.sqt[1].t, p.sqt[1].c), (10, 5));
-    assert!(p.sqt[2].is_exact() && p.sqt[3].is_exact());
+    assert_eq!((p.sqt()[1].t, p.sqt()[1].c), (10, 5));
+    assert!(p.sqt()[2].is_exact() && p.sqt()[3].is_exact());
 
     let bad = |text: &str, want: &str| {
         let e = Config::from_json(text, "inline").unwrap_err().to_string();

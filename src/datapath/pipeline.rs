@@ -294,6 +294,11 @@ impl Pipeline {
         self.sq
     }
 
+    /// The four squarings' truncations (all exact unless the config truncates).
+    pub fn sqt(&self) -> [SqTrunc; 4] {
+        self.sqt
+    }
+
     /// The N·L multiply, for the modified models.
     pub fn nl(&self) -> Option<&NlStage> {
         self.nl.as_ref()
