@@ -109,41 +109,38 @@ proptest! {
     }
 }
 
-/// The `MODE n name` lines of a Verilog comment block: (code, name) pairs.
+/// The `CODE name` pairs after `key` on the one comment line of a Verilog file that has it
+/// (`// Rounding codes: 0 trunc, 1 ceil, …`).
 fn verilog_codes(path: &str, key: &str) -> Vec<(u32, String)> {
     let text = std::fs::read_to_string(path).unwrap();
-    text.lines()
-        .filter_map(|l| {
-            let rest = l.trim_start_matches(['/', ' ']).strip_prefix(key)?;
-            let mut w = rest.split_whitespace();
+    let line = text
+        .lines()
+        .find_map(|l| l.split_once(key).map(|(_, r)| r.to_string()))
+        .unwrap_or_else(|| panic!("no '{key}' line in {path}"));
+    line.split(',')
+        .filter_map(|part| {
+            let mut w = part.split_whitespace();
             let code = w.next()?.parse().ok()?;
-            let name = w.next()?.trim_end_matches([':', ',', ')']).to_string();
+            let name = w.next()?.trim_end_matches(['.', ':', ')']).to_string();
             Some((code, name))
         })
         .collect()
 }
 
-/// The rounding codes the Rust enum gives the RTL are the ones `hdl_ref/cs16_round.v`
-/// defines (`MODE 0 trunc … MODE 4 half-even`), and the overflow codes the ones of
-/// `hdl_ref/cs16_coef.v` (`(OVF 0, saturate)`, `(OVF 1, wrap)`).
+/// The rounding codes the Rust enum gives the RTL are the ones the RTL's top declares
+/// (`hdl_ref/cs16_pipeline.v`: `Rounding codes: 0 trunc, … 4 half-even`), and the overflow
+/// codes the ones of its multiply-and-round block (`hdl_ref/cs16_mulrnd.v`: `OVF 0 saturate,
+/// 1 wrap`).
 #[test]
 fn rtl_codes_agree_with_the_verilog() {
     let root = env!("CARGO_MANIFEST_DIR");
-    let rnd = verilog_codes(&format!("{root}/hdl_ref/cs16_round.v"), "MODE ");
+    let rnd = verilog_codes(&format!("{root}/hdl_ref/cs16_pipeline.v"), "Rounding codes:");
     assert_eq!(rnd.len(), Round::ALL.len(), "{rnd:?}");
     for (code, name) in &rnd {
         let r: Round = name.parse().unwrap();
         assert_eq!(r.rtl_code(), *code, "{name}");
     }
-    let text = std::fs::read_to_string(format!("{root}/hdl_ref/cs16_coef.v")).unwrap();
-    let ovf: Vec<(u32, String)> = text
-        .lines()
-        .filter_map(|l| {
-            let (_, rest) = l.split_once("(OVF ")?;
-            let (code, name) = rest.split_once(", ")?;
-            Some((code.parse().ok()?, name.trim_end_matches(')').to_string()))
-        })
-        .collect();
+    let ovf = verilog_codes(&format!("{root}/hdl_ref/cs16_mulrnd.v"), "OVF ");
     assert_eq!(ovf.len(), 2, "{ovf:?}");
     for (code, name) in &ovf {
         let o = match name.as_str() {
