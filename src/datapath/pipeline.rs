@@ -318,7 +318,7 @@ impl Pipeline {
     /// ```
     /// let p = glint::datapath::Pipeline::preset("q16").unwrap();
     /// assert_eq!(p.f_in(), 16);
-    /// assert!(glint::datapath::Pipeline::preset("q17").is_err());
+    /// assert!(glint::datapath::Pipeline::preset("q49").is_err());
     /// ```
     pub fn preset(name: &str) -> Result<Pipeline> {
         Pipeline::new(&Config::load(name)?)
