@@ -134,7 +134,10 @@ fn verilog_codes(path: &str, key: &str) -> Vec<(u32, String)> {
 #[test]
 fn rtl_codes_agree_with_the_verilog() {
     let root = env!("CARGO_MANIFEST_DIR");
-    let rnd = verilog_codes(&format!("{root}/hdl_ref/cs16_pipeline.v"), "Rounding codes:");
+    let rnd = verilog_codes(
+        &format!("{root}/hdl_ref/cs16_pipeline.v"),
+        "Rounding codes:",
+    );
     assert_eq!(rnd.len(), Round::ALL.len(), "{rnd:?}");
     for (code, name) in &rnd {
         let r: Round = name.parse().unwrap();
