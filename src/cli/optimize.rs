@@ -37,13 +37,13 @@ pub struct OptimizeArgs {
 }
 
 pub fn run(a: OptimizeArgs) -> Result<i32> {
-    let (lo, hi) = parse_n_range(&a.n)?;
+    let (lo, hi) = parse_n_range(&a.n).map_err(super::flag("--n"))?;
     let pr = Problem {
         in_frac: a.in_frac,
         out_frac: a.out_frac,
         target_lsb: a.target_lsb,
         n: lo..=hi,
-        roundings: parse_roundings(&a.rounding)?,
+        roundings: parse_roundings(&a.rounding).map_err(super::flag("--rounding"))?,
         allow_truncation: a.allow_truncation,
         extra: a.extra,
     };
