@@ -59,8 +59,9 @@ pub(super) fn lobe_error_bound(p: &Pipeline) -> f64 {
 /// ```
 /// use glint::datapath::{truncation_error, SqTrunc};
 /// assert_eq!(truncation_error(8, &SqTrunc::default()), 0.0);
-/// // t = 2 drops 2^0 and the pair bit 2^1: D_max = 3; C = 0 → 3·2^−16
-/// assert_eq!(truncation_error(8, &SqTrunc { t: 2, c: 0 }), 3.0 / 65536.0);
+/// // t = 2 drops the columns 2^0 and 2^1: only the diagonal bit 2^0 (the first pair bit
+/// // sits at 2^2), so D_max = 1; C = 0 → 2^−16
+/// assert_eq!(truncation_error(8, &SqTrunc { t: 2, c: 0 }), 1.0 / 65536.0);
 /// assert_eq!(truncation_error(8, &SqTrunc { t: 2, c: 2 }), 2.0 / 65536.0);
 /// ```
 pub fn truncation_error(p: u32, t: &SqTrunc) -> f64 {

@@ -62,8 +62,9 @@ pub fn square(s: u128, f_prev: u32, f: u32, round: Round) -> u128 {
 /// ```
 /// use glint::datapath::stage::dropped;
 /// assert_eq!(dropped(0b11, 2, 0), 0);
-/// // a = 0b11: diag bits at 2^0, 2^2, pair at 2^1; t = 2 drops 2^0 and 2^1
-/// assert_eq!(dropped(0b11, 2, 2), 3);
+/// // a = 0b11: diagonal bits at 2^0 and 2^2, the pair (a_0 ∧ a_1) at 2^(0+1+1) = 2^2;
+/// // t = 2 drops only the column 2^0 … 2^1, i.e. the diagonal bit 2^0
+/// assert_eq!(dropped(0b11, 2, 2), 1);
 /// assert_eq!(dropped(0b11, 2, 4), 9);
 /// ```
 pub fn dropped(a: u128, p: u32, t: u32) -> u128 {
