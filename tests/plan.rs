@@ -449,11 +449,14 @@ fn sixty_four_shards_merge_to_the_unsharded_run_and_merging_is_idempotent() {
         assert_eq!(code, 0, "{err}");
     }
     assert_same_sweep(&m1, &w);
-    // The same set merged twice: the same files, each byte for byte but for measured times.
+    // The same set merged twice: the same files, each byte for byte but for measured times
+    // (the top-level files; `configs/` holds the family's non-preset configs).
     let files = |d: &Path| {
         let mut v: Vec<String> = std::fs::read_dir(d)
             .unwrap()
-            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .map(|e| e.unwrap())
+            .filter(|e| e.file_type().unwrap().is_file())
+            .map(|e| e.file_name().to_string_lossy().into_owned())
             .collect();
         v.sort();
         v
