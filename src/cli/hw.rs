@@ -1,11 +1,8 @@
 //! `glint hw`: synthesize (and place and route) the reference RTL for every config of a
 //! family; hw.json, hw.md and the tools' logs into the output directory.
 
-use super::flag;
 use clap::Args;
-use glint::datapath::Config;
 use glint::hw::{self, Options, Target};
-use glint::sweep;
 use glint::{Error, Result};
 use std::path::PathBuf;
 use std::time::Instant;
@@ -48,16 +45,7 @@ pub struct HwArgs {
 pub fn run(a: HwArgs) -> Result<i32> {
     let t = Instant::now();
     let target = Target::parse(&a.target)?;
-    let base = Config::load(&a.config)?;
-    let widths =
-        (a.widths.as_deref().map(sweep::parse_widths).transpose()).map_err(flag("--widths"))?;
-    let rounds = a
-        .rounding
-        .as_deref()
-        .map(sweep::parse_roundings)
-        .transpose()
-        .map_err(flag("--rounding"))?;
-    let family = sweep::expand(&base, widths.as_deref(), rounds.as_deref());
+    let family = super::family(&a.config, a.widths.as_deref(), a.rounding.as_deref())?;
     let mut opts = Options::new(a.out.join("logs"));
     opts.pipe = hw::Pipelining::parse(&a.pipe)?;
     if let Some(j) = a.jobs {

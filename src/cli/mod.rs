@@ -118,6 +118,26 @@ fn stdout_failed(e: std::io::Error) -> ! {
 
 /// Run the command line; returns the exit status.
 /// A library error about one input, prefixed with the command-line flag that gave it.
+/// The family of `--config` with `--widths` and `--rounding` (as `glint sweep` and `glint hw`
+/// take them), errors naming the flag.
+pub(crate) fn family(
+    config: &str,
+    widths: Option<&str>,
+    rounding: Option<&str>,
+) -> glint::Result<Vec<glint::datapath::Config>> {
+    use glint::sweep;
+    let base = glint::datapath::Config::load(config)?;
+    let widths = widths
+        .map(sweep::parse_widths)
+        .transpose()
+        .map_err(flag("--widths"))?;
+    let rounds = rounding
+        .map(sweep::parse_roundings)
+        .transpose()
+        .map_err(flag("--rounding"))?;
+    Ok(sweep::expand(&base, widths.as_deref(), rounds.as_deref()))
+}
+
 pub(crate) fn flag(name: &'static str) -> impl Fn(glint::Error) -> glint::Error {
     move |e| match e {
         glint::Error::Input(m) => glint::Error::Input(format!("{name}: {m}")),

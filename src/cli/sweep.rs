@@ -3,7 +3,7 @@
 
 use super::flag;
 use clap::Args;
-use glint::datapath::{Config, N_MAX, N_MIN};
+use glint::datapath::{N_MAX, N_MIN};
 use glint::sweep::{self, Mode, Shard, Spec, State};
 use glint::{Error, Result};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
@@ -114,15 +114,6 @@ pub fn write_outputs(dir: &Path, state: &State, elapsed: f64, no_hw: bool) -> Re
 
 pub fn run(a: SweepArgs) -> Result<i32> {
     let t = Instant::now();
-    let base = Config::load(&a.config)?;
-    let widths =
-        (a.widths.as_deref().map(sweep::parse_widths).transpose()).map_err(flag("--widths"))?;
-    let rounds = a
-        .rounding
-        .as_deref()
-        .map(sweep::parse_roundings)
-        .transpose()
-        .map_err(flag("--rounding"))?;
     let (n_lo, n_hi) = sweep::parse_n_range(&a.n).map_err(flag("--n"))?;
     let shard = a
         .shard
@@ -150,7 +141,7 @@ pub fn run(a: SweepArgs) -> Result<i32> {
         mode,
         ..Spec::default()
     };
-    let cfgs = sweep::expand(&base, widths.as_deref(), rounds.as_deref());
+    let cfgs = super::family(&a.config, a.widths.as_deref(), a.rounding.as_deref())?;
     let total = sweep::chunk_count(&cfgs, &spec, shard)?; // builds every config: errors before writing
     let bar = Bar::new(total, a.quiet);
     let state = sweep::run(&cfgs, &spec, shard, &|k| bar.inc(k))?;
