@@ -71,7 +71,7 @@ wait_for "munged's pid file" test -s "$dir/run/munged.pid"
 
 # slurm.conf: the template with this run's directory, ports and the machine's CPUs/memory.
 # `slurmd -C` prints "NodeName=HOST CPUs=... RealMemory=..." first; keep all but the name.
-hw=$(slurmd -C | head -n 1 | sed 's/^NodeName=[^ ]* //')
+hw=$(slurmd -C | sed -n 1p | sed 's/^NodeName=[^ ]* //')
 [[ $hw == *CPUs=* && $hw == *RealMemory=* ]] || fail "unexpected 'slurmd -C' output: $hw"
 sed -e "s|@DIR@|$dir|g" -e "s|@CTLD_PORT@|$ctld_port|g" -e "s|@SLURMD_PORT@|$slurmd_port|g" \
   -e "s|@NODE_HW@|$hw|g" "$here/slurm.conf.in" >"$conf"
