@@ -1,0 +1,148 @@
+//! The outputs of a family run: `hw.json` and the `hw.md` table.
+
+use super::{flow, HwResult, Pipelining, Target};
+use crate::{Error, Result};
+use serde::Serialize;
+use std::path::Path;
+
+/// `hw.json`: the target, and every result.
+pub fn to_json(target: Target, results: &[HwResult]) -> String {
+    #[derive(Serialize)]
+    struct Doc<'a> {
+        target: Target,
+        results: &'a [HwResult],
+    }
+    serde_json::to_string_pretty(&Doc { target, results }).expect("serializable") + "\n"
+}
+
+fn opt<T: std::fmt::Display>(v: Option<T>) -> String {
+    v.map_or_else(|| "–".to_string(), |v| v.to_string())
+}
+
+/// A Markdown table: a header (a leading `>` right-aligns the column) and rows.
+fn table(header: &[&str], rows: &[Vec<String>]) -> String {
+    let cells = |v: Vec<&str>| format!("| {} |\n", v.join(" | "));
+    let mut s = cells(header.iter().map(|h| h.trim_start_matches('>')).collect());
+    let align = |h: &&str| if h.starts_with('>') { "---:" } else { "---" };
+    s.push_str(&format!(
+        "|{}|\n",
+        header.iter().map(align).collect::<Vec<_>>().join("|")
+    ));
+    for r in rows {
+        s.push_str(&cells(r.iter().map(String::as_str).collect()));
+    }
+    s
+}
+
+/// `hw.md`: one table row per config.
+pub fn to_markdown(target: Target, results: &[HwResult]) -> String {
+    let mut s = format!("# Hardware cost on {}\n\n", target.name());
+    let yes_no = |b: bool| if b { "yes" } else { "no" }.to_string();
+    if target == Target::Generic {
+        s.push_str(
+            "Yosys `synth -flatten -noabc`, flip-flops legalized to plain D flip-flops, logic \
+             mapped by ABC onto two-input gates and 2:1 muxes; transistors from \
+             `stat -tech cmos`; NAND2-eq = transistors / 4.\n\n",
+        );
+        let rows: Vec<Vec<String>> = results
+            .iter()
+            .map(|r| {
+                vec![
+                    r.config.clone(),
+                    opt(r.gates),
+                    opt(r.dff),
+                    opt(r.transistors),
+                    opt(r.nand2_eq.map(|v| format!("{v:.0}"))),
+                    r.latency_cycles.to_string(),
+                    yes_no(r.cached),
+                ]
+            })
+            .collect();
+        let h = [
+            "config",
+            ">gates",
+            ">DFF",
+            ">transistors",
+            ">NAND2-eq",
+            ">latency (cycles)",
+            "cached",
+        ];
+        s.push_str(&table(&h, &rows));
+    } else {
+        s.push_str(&format!(
+            "Yosys + nextpnr, seed {}, clock target {} MHz; Fmax post-route; throughput one \
+             sample per cycle; pipelining {}.\n\n",
+            flow::SEED,
+            flow::freq_mhz(target),
+            results.first().map_or_else(
+                || "-".to_string(),
+                |r| Pipelining::of_params(&r.params).to_string()
+            )
+        ));
+        let rows: Vec<Vec<String>> = results
+            .iter()
+            .map(|r| {
+                vec![
+                    r.config.clone(),
+                    opt(r.lut4),
+                    opt(r.carry),
+                    opt(r.dff),
+                    opt(r.dsp),
+                    opt(r.bram),
+                    match (r.lc_used, r.lc_total) {
+                        (Some(u), Some(t)) => format!("{u}/{t}"),
+                        _ => "–".into(),
+                    },
+                    opt(r.utilisation_pct.map(|v| format!("{v:.1} %"))),
+                    match r.fits {
+                        Some(true) => "yes".into(),
+                        Some(false) => "**no**".into(),
+                        None => "–".into(),
+                    },
+                    opt(r.fmax_mhz.map(|v| format!("{v:.2}"))),
+                    r.latency_cycles.to_string(),
+                    opt(r.latency_ns.map(|v| format!("{v:.1}"))),
+                    opt(r.throughput_sps.map(|v| format!("{:.2}", v / 1e6))),
+                    yes_no(r.cached),
+                ]
+            })
+            .collect();
+        let h = [
+            "config",
+            ">LUT4",
+            ">carry",
+            ">DFF",
+            ">DSP",
+            ">BRAM",
+            ">LCs",
+            ">util.",
+            "fits",
+            ">Fmax (MHz)",
+            ">latency (cycles)",
+            ">latency (ns)",
+            ">Msamples/s",
+            "cached",
+        ];
+        s.push_str(&table(&h, &rows));
+    }
+    if let Some(r) = results.first() {
+        s.push_str("\nTools: ");
+        let t: Vec<String> = r.tools.values().cloned().collect();
+        s.push_str(&t.join("; "));
+        s.push('\n');
+    }
+    s
+}
+
+/// Write `hw.json` and `hw.md` into `dir` (created if missing), each atomically.
+pub fn write_outputs(dir: &Path, target: Target, results: &[HwResult]) -> Result<()> {
+    std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
+    for (name, text) in [
+        ("hw.json", to_json(target, results)),
+        ("hw.md", to_markdown(target, results)),
+    ] {
+        let p = dir.join(name);
+        crate::report::write_atomic(&p, &text).map_err(|e| Error::io(&p, e))?;
+    }
+    Ok(())
+}
