@@ -9,9 +9,12 @@ mod bound;
 mod coef;
 mod config;
 mod energy;
+mod eval;
 mod explain;
 mod hard;
+mod kinds;
 mod pipeline;
+mod requant;
 pub mod stage;
 
 pub use bound::{rounding_error, truncation_error};
@@ -23,6 +26,6 @@ pub use config::{
 pub use energy::{albedo_of_sum, energy_weight, ENERGY_WEIGHT_FRAC};
 pub use explain::{quantize_unit, Bits, Explain, F64Refs, StageOut};
 pub use hard::{square_tie_operands, tie_operands, HardCase, HardClass, TIE_NS};
-pub use pipeline::{
-    CoefStage, NlStage, Pipeline, Requant, SqTrunc, StageInfo, StageKind, Tap, Trace,
-};
+pub use kinds::{StageInfo, StageKind, Tap, Trace};
+pub use pipeline::{CoefStage, NlStage, Pipeline};
+pub use requant::{Requant, SqTrunc};
