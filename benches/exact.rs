@@ -11,7 +11,7 @@ use glint::reference::Model;
 use std::time::Duration;
 
 const LEN: usize = 1 << 12;
-const N: u32 = 1024;
+const N: u16 = 1024;
 
 fn prepared(f: u32) -> (Pipeline, Vec<(u64, Prepared)>) {
     let c = Config::uniform("b", f, Round::HalfEven, Model::Phong, Default::default());

@@ -28,7 +28,7 @@ fn main() -> glint::Result<()> {
         for (&xi, &l) in x.iter().zip(&lobe) {
             assert_eq!(
                 l as u128,
-                p.eval(xi, n as u32, None)?.lobe,
+                p.eval(xi, n, None)?.lobe,
                 "kernel = scalar model"
             );
             let (xf, lf) = (xi as f64 * lsb, p.lobe_format().to_f64(l as i128));

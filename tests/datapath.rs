@@ -17,7 +17,7 @@ proptest! {
 
     /// Every stage is monotone, so the output never increases when x decreases.
     #[test]
-    fn monotone_in_x(cfg in config(12, false), n in 16u32..=1024, nl_frac in 0.0f64..=1.0) {
+    fn monotone_in_x(cfg in config(12, false), n in 16u16..=1024, nl_frac in 0.0f64..=1.0) {
         let p = Pipeline::new(&cfg).unwrap();
         let nl = p.nl().map(|s| (nl_frac * (1u64 << s.input_frac) as f64) as u64);
         let mut prev = (0u128, 0u128);
@@ -30,7 +30,7 @@ proptest! {
 
     /// x = 1 gives a lobe of exactly 1.0; m >= 1 gives exactly 0.
     #[test]
-    fn one_and_zero_are_exact(cfg in config(48, false), n in 16u32..=1024, t in 0.0f64..=1.0) {
+    fn one_and_zero_are_exact(cfg in config(48, false), n in 16u16..=1024, t in 0.0f64..=1.0) {
         let p = Pipeline::new(&cfg).unwrap();
         let one = 1u64 << p.f_in();
         prop_assert_eq!(p.eval(one, n, nl_one(&p)).unwrap().lobe, 1u128 << cfg.square[3].frac);
@@ -56,7 +56,7 @@ proptest! {
 
     /// Every lobe is within the analytic bound of f64 cs_16 at the same quantized input.
     #[test]
-    fn lobe_within_bound(cfg in config(48, false), xf in 0.9f64..=1.0, n in 16u32..=1024) {
+    fn lobe_within_bound(cfg in config(48, false), xf in 0.9f64..=1.0, n in 16u16..=1024) {
         let p = Pipeline::new(&cfg).unwrap();
         let x = (xf * (1u64 << p.f_in()) as f64) as u64;
         let t = p.eval(x, n, nl_one(&p)).unwrap();
@@ -145,7 +145,7 @@ fn config_json_roundtrips_and_rejects_unknown_keys() {
 fn stage_product(
     p: &Pipeline,
     t: &glint::datapath::Trace,
-    n: u32,
+    n: u16,
     nl: Option<u64>,
     k: usize,
 ) -> (u128, u32) {
@@ -193,9 +193,9 @@ proptest! {
         let stages = p.stages();
         for c in &hard {
             if let HardClass::Tie(kind) = c.class {
-                let t = p.eval(c.x, c.n as u32, c.nl).unwrap();
+                let t = p.eval(c.x, c.n, c.nl).unwrap();
                 let k = stages.iter().position(|s| s.kind == kind).unwrap();
-                let (prod, s) = stage_product(&p, &t, c.n as u32, c.nl, k);
+                let (prod, s) = stage_product(&p, &t, c.n, c.nl, k);
                 prop_assert!(s > 0 && prod & ((1u128 << s) - 1) == 1u128 << (s - 1),
                     "{kind:?} x={:#x} n={} not a tie", c.x, c.n);
             }
@@ -223,9 +223,9 @@ fn hard_cases_cover_corners_and_clamp_edges() {
         }
         // clamp edges: for each n, one lit code whose predecessor is dark
         for c in h.iter().filter(|c| c.class == HardClass::ClampEdge) {
-            let lobe_here = p.eval(c.x, c.n as u32, None).unwrap().taps[2].bits;
+            let lobe_here = p.eval(c.x, c.n, None).unwrap().taps[2].bits;
             let other = if lobe_here > 0 { c.x - 1 } else { c.x + 1 };
-            let lobe_other = p.eval(other, c.n as u32, None).unwrap().taps[2].bits;
+            let lobe_other = p.eval(other, c.n, None).unwrap().taps[2].bits;
             assert!(
                 (lobe_here > 0) != (lobe_other > 0),
                 "{name} x={:#x} n={}",

@@ -55,7 +55,7 @@ fn references_match_schoolbook_integers() {
     for f in [4u32, 5, 7, 8, 11, 16, 24, 33, 48] {
         let one = 1u64 << f;
         for _ in 0..40 {
-            let n = 16 + (rng.next_u64() % 1009) as u32;
+            let n = 16 + (rng.next_u64() % 1009) as u16;
             let k = match rng.next_u64() % 3 {
                 0 => one - rng.next_u64() % (one / 8 + 1),
                 1 => rng.next_u64() % (one + 1),
@@ -64,8 +64,8 @@ fn references_match_schoolbook_integers() {
             let n_small = n.min(200); // keep the schoolbook powers small
             let c = cos_n(k, f, n_small);
             assert_eq!(
-                c.shl((f * n_small) as i64).to_string(),
-                pow_dec(k as u128, n_small),
+                c.shl((f * u32::from(n_small)) as i64).to_string(),
+                pow_dec(k as u128, n_small.into()),
                 "x^n at k={k} F={f} n={n_small}"
             );
             let b = 16 * one as i128 - n as i128 * (one - k) as i128;
@@ -93,9 +93,13 @@ fn lobe_errors_match_i128_arithmetic() {
         let one = 1u64 << f;
         for n in 16..=(120 / f) {
             for k in 0..=one {
-                let s = Sample { x: k, n, nl: None };
+                let s = Sample {
+                    x: k,
+                    n: n as u16,
+                    nl: None,
+                };
                 let e = exact_error(&p, &s, Stat::ALL[1]).unwrap();
-                let raw = p.eval(k, n, None).unwrap().lobe as i128;
+                let raw = p.eval(k, n as u16, None).unwrap().lobe as i128;
                 let d = f * n - fl; // e = (raw·2^d − k^n) / 2^d
                 let num = (raw << d) - (k as i128).pow(n);
                 let expect = Dyadic::new(BigInt::from(num), -(d as i64));
@@ -115,17 +119,17 @@ fn lobe_errors_match_i128_arithmetic() {
 
 /// The samples of one width: the hard cases, x = 0, 1 LSB, 1 − 1 LSB, 1, both codes of every
 /// n's clamp edge (where B crosses 0), and seeded random codes (half of them near x = 1).
-fn samples(p: &Pipeline, seed: u64, random: usize) -> Vec<(u64, u32)> {
+fn samples(p: &Pipeline, seed: u64, random: usize) -> Vec<(u64, u16)> {
     let f = p.f_in();
     let one = 1u64 << f;
-    let mut v: Vec<(u64, u32)> = p.hard_cases().iter().map(|c| (c.x, c.n as u32)).collect();
+    let mut v: Vec<(u64, u16)> = p.hard_cases().iter().map(|c| (c.x, c.n)).collect();
     let mut rng = SplitMix64::new(seed ^ f as u64);
-    for n in [16u32, 17, 100, 511, 512, 1000, 1023, 1024] {
+    for n in [16u16, 17, 100, 511, 512, 1000, 1023, 1024] {
         for k in [0, 1, one - 1, one] {
             v.push((k, n));
         }
     }
-    for n in 16..=1024u32 {
+    for n in 16..=1024u16 {
         if n % 7 != 0 && n > 20 && n < 1020 {
             continue;
         }
@@ -139,7 +143,7 @@ fn samples(p: &Pipeline, seed: u64, random: usize) -> Vec<(u64, u32)> {
         }
     }
     for i in 0..random {
-        let n = 16 + (rng.next_u64() % 1009) as u32;
+        let n = 16 + (rng.next_u64() % 1009) as u16;
         let k = if i % 2 == 0 {
             rng.next_u64() % (one + 1)
         } else {
@@ -162,7 +166,7 @@ fn f64_references_within_the_proven_bounds_at_every_width() {
         let mut worst_lsb = [0f64; 4];
         let mut rng = SplitMix64::new(99u64 ^ f as u64);
         for &(k, n) in &s {
-            let steps = 1 + (rng.next_u64() % 63) as u32;
+            let steps = 1 + (rng.next_u64() % 63) as u16;
             let forms = [
                 F64Form::Cs16,
                 F64Form::CosNExpLn { steps: 0 },
@@ -284,7 +288,7 @@ fn enclosures_hold_and_are_tight() {
     for f in [4u32, 9, 16, 23, 32, 41, 48] {
         let one = 1u64 << f;
         for _ in 0..60 {
-            let n = 16 + (rng.next_u64() % 1009) as u32;
+            let n = 16 + (rng.next_u64() % 1009) as u16;
             let k = one - rng.next_u64() % (one / 4 + 1);
             for which in [glint::exact::Reference::Cs16, glint::exact::Reference::CosN] {
                 let (lo, hi) = glint::exact::enclosure(which, k, f, n);
@@ -477,7 +481,7 @@ fn replicas_match_the_sweep() {
     // the sweep's argmax carries the f64 error it measured: the replica forms here give it
     // bit for bit (cos^n restarts at the first n of each group of 64 from n_lo)
     use glint::sweep::{run_config, Mode, Shard, Spec};
-    for (f, n_lo, n_hi) in [(9u32, 16u32, 300u32), (10, 40, 1024)] {
+    for (f, n_lo, n_hi) in [(9u32, 16u16, 300u16), (10, 40, 1024)] {
         let p = pipeline(f, Model::Phong);
         let spec = Spec {
             n_lo,
@@ -497,7 +501,7 @@ fn replicas_match_the_sweep() {
         let mut counts = [(0u64, 0u64); 4];
         for (st, stat) in stats.iter().zip(Stat::ALL) {
             let am = st.argmax.unwrap();
-            let n = am.n as u32;
+            let n = am.n;
             let form = F64Form::sweep(stat.reference, n, n_lo + (n - n_lo) / 64 * 64);
             let t = p.eval(am.x, n, None).unwrap();
             let r = f64_ref(form, am.x, f, n);

@@ -99,7 +99,7 @@ fn check(p: &Pipeline, len: usize, seed: u64) -> Result<(), TestCaseError> {
     let has_nl = p.nl().is_some();
     let want: Vec<(u128, u128)> = (0..len)
         .map(|i| {
-            let t = p.eval(x[i], n[i] as u32, has_nl.then_some(nl[i])).unwrap();
+            let t = p.eval(x[i], n[i], has_nl.then_some(nl[i])).unwrap();
             (t.lobe, t.out)
         })
         .collect();

@@ -10,7 +10,7 @@ use glint::reference::cs16;
 mod common;
 
 /// The max error in LSB of a config over every code and every n, by `Pipeline::eval`.
-fn error_by_eval(c: &Config, n: std::ops::RangeInclusive<u32>) -> f64 {
+fn error_by_eval(c: &Config, n: std::ops::RangeInclusive<u16>) -> f64 {
     let p = Pipeline::new(c).unwrap();
     let one = 1u64 << p.f_in();
     let scale = (p.sq()[3].to as f64).exp2();

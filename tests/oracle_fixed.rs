@@ -59,7 +59,8 @@ macro_rules! oracle_suite {
             const F: u32 = $f;
 
             /// The whole cs_16 chain in `fixed` types: returns (lobe bits, coef-stage bits).
-            fn chain(x_bits: u32, n: u32, mode: Round, coef_bits: u64, ovf: Overflow) -> (u32, u64) {
+            fn chain(x_bits: u32, n: u16, mode: Round, coef_bits: u64, ovf: Overflow) -> (u32, u64) {
+                let n = u32::from(n);
                 let x = FixedU32::<$F>::from_bits(x_bits);
                 let d = FixedU32::<$F>::from_num(1) - x;
                 // n·d exactly, then /16 as 4 more fraction bits, rounded back to F.
@@ -93,7 +94,8 @@ macro_rules! oracle_suite {
             /// c(n) of the paper's linear form, from the paper's printed constants (not from
             /// glint): `fixed`'s `from_num` rounds the constants to nearest, ties to even, and
             /// `checked_mul_int` forms A·n + B exactly.
-            fn paper_coef(model: Model, n: u32) -> u64 {
+            fn paper_coef(model: Model, n: u16) -> u64 {
+                let n = u32::from(n);
                 let (a, b, scale) = match model {
                     Model::Phong => (1.063, 0.0, 2.0),
                     Model::BlinnPhong => (1.068, 0.96, 8.0),
@@ -124,7 +126,7 @@ macro_rules! oracle_suite {
                 #![proptest_config(ProptestConfig::with_cases(3000))]
 
                 #[test]
-                fn pipeline_matches_fixed(x in 0u32..=(1u32 << F), n in 16u32..=1024, mode in mode(),
+                fn pipeline_matches_fixed(x in 0u32..=(1u32 << F), n in 16u16..=1024, mode in mode(),
                                           wrap in any::<bool>(), blinn in any::<bool>()) {
                     let ovf = if wrap { Overflow::Wrap } else { Overflow::Saturate };
                     let model = if blinn { Model::BlinnPhong } else { Model::Phong };

@@ -308,7 +308,7 @@ fn pixel_values_match_an_independent_f64_computation() {
             glint::reference::Model::Phong
         };
         let p = Pipeline::new(&cfg).unwrap();
-        let out = p.eval(1 << 24, n as u32, None).unwrap().out;
+        let out = p.eval(1 << 24, n as u16, None).unwrap().out;
         let centre = (h / 2) * w + w / 2;
         for c in 0..3 {
             let wq = (ks[c] * e[c] * (1u64 << 24) as f64).round() as u128;

@@ -14,7 +14,7 @@ fn lcg(s: &mut u64) -> u64 {
     *s >> 33
 }
 
-fn spec(n_lo: u32, n_hi: u32, mode: Mode) -> Spec {
+fn spec(n_lo: u16, n_hi: u16, mode: Mode) -> Spec {
     Spec {
         n_lo,
         n_hi,
@@ -84,11 +84,11 @@ fn measured_max_is_within_the_bound_for_many_configs() {
 fn metrics_match_a_brute_force_recomputation() {
     let c = Config::uniform("b", 8, Round::HalfEven, Model::Phong, CoefSource::Paper);
     let p = Pipeline::new(&c).unwrap();
-    let (n_lo, n_hi) = (16u32, 300u32);
+    let (n_lo, n_hi) = (16u16, 300u16);
     let r =
         sweep::run_config(&c, &spec(n_lo, n_hi, Mode::Exhaustive), Shard::ALL, &|_| {}).unwrap();
     let (mut max, mut arg, mut faithful, mut exact, mut count, mut sum, mut dec) =
-        (0f64, (0u32, 0u64), 0u64, 0u64, 0u64, 0f64, 0u64);
+        (0f64, (0u16, 0u64), 0u64, 0u64, 0u64, 0f64, 0u64);
     let mut out_max = 0f64;
     for n in n_lo..=n_hi {
         let mut prev = None;
@@ -122,7 +122,7 @@ fn metrics_match_a_brute_force_recomputation() {
         a.lobe_cs16.max_lsb
     );
     let am = a.lobe_cs16.argmax.unwrap();
-    assert_eq!((am.n as u32, am.x), arg);
+    assert_eq!((am.n, am.x), arg);
     assert_eq!(a.lobe_cs16.faithful, faithful);
     assert_eq!(a.lobe_cs16.exact, exact);
     assert!((a.lobe_cs16.mean_lsb() - sum / count as f64).abs() < 1e-6);
@@ -262,14 +262,14 @@ const TINY: f64 = f64::from_bits(1);
 /// The bound derived in `src/sweep/refs.rs` on |sweep's cos^n − `reference::cos_n`| =
 /// |c − r| for a restart with `y = n₀·|ln x|` followed by `k` multiplies:
 /// `(3.01·y + k + 4.1)·u·r + (k + 3)·2^−1074`.
-fn cos_n_bound(y: f64, k: u32, r: f64) -> f64 {
+fn cos_n_bound(y: f64, k: u16, r: f64) -> f64 {
     (3.01 * y + k as f64 + 4.1) * U * r + (k as f64 + 3.0) * TINY
 }
 
 /// The same bound where the restart is not known: n₀ ≤ n, so `y ≤ n·|ln x|`, and
 /// `k < N_GROUP` (a chunk's exponents). Inflated by 1% to cover the rounding of `r ± bound`
 /// itself (at most u·r, while the bound is at least 4·u·r).
-fn cos_n_tolerance(x: f64, n: u32, r: f64) -> f64 {
+fn cos_n_tolerance(x: f64, n: u16, r: f64) -> f64 {
     let y = if x > 0.0 {
         n as f64 * x.ln().abs()
     } else {
@@ -314,7 +314,7 @@ impl CosBounds {
     }
 
     /// `s` is within the bounds, and its argmax's error within that sample's interval `at`.
-    fn check(&self, s: &sweep::Stats, at: impl Fn(u64, u32) -> (f64, f64), what: &str) {
+    fn check(&self, s: &sweep::Stats, at: impl Fn(u64, u16) -> (f64, f64), what: &str) {
         fn within<T: PartialOrd + std::fmt::Debug>(v: T, b: [T; 2], f: &str, what: &str) {
             assert!(b[0] <= v && v <= b[1], "{what}: {f} {v:?} not in {b:?}");
         }
@@ -325,7 +325,7 @@ impl CosBounds {
         within(s.sumsq, self.sumsq, "sumsq", what);
         within(s.max_lsb, self.max, "max", what);
         let am = s.argmax.expect("a maximum");
-        let (lo, hi) = at(am.x, am.n as u32);
+        let (lo, hi) = at(am.x, am.n);
         within(am.err_lsb, [lo, hi], "error at the argmax", what);
         assert_eq!(am.err_lsb.abs(), s.max_lsb, "{what}: argmax error");
     }
@@ -360,7 +360,7 @@ impl Brute {
     }
 
     /// The unquantized coefficient c(n) (1 without a coefficient stage).
-    fn coef(&self, n: u32) -> f64 {
+    fn coef(&self, n: u16) -> f64 {
         match self.p.coef() {
             Some(_) => coef_f64(self.cfg.coef, self.cfg.model, n as f64),
             None => 1.0,
@@ -368,7 +368,7 @@ impl Brute {
     }
 
     /// The sample (x, n) given `coef = self.coef(n)`.
-    fn sample(&self, x: u64, n: u32, coef: f64) -> Sample {
+    fn sample(&self, x: u64, n: u16, coef: f64) -> Sample {
         let t = self.p.eval(x, n, self.nl).unwrap();
         let xf = x as f64 / (1u64 << self.p.f_in()) as f64;
         let (ls, os) = (self.lobe_scale, self.out_scale);
@@ -391,7 +391,7 @@ impl Brute {
 
     /// Every accumulator of an exhaustive sweep over `n_lo..=n_hi` (the cos^n statistics
     /// left empty) and the bounds of the two cos^n statistics.
-    fn run(&self, n_lo: u32, n_hi: u32) -> (Acc, [CosBounds; 2]) {
+    fn run(&self, n_lo: u16, n_hi: u16) -> (Acc, [CosBounds; 2]) {
         let one = 1u64 << self.p.f_in();
         let mut want = Acc::default();
         let mut cos = [CosBounds::default(), CosBounds::default()];
@@ -400,9 +400,8 @@ impl Brute {
             let mut prev: Option<(u128, u128)> = None;
             for x in 0..=one {
                 let (lobe, out, e_cs, e_cos) = self.sample(x, n, coef);
-                let n16 = n as u16;
-                want.lobe_cs16.add(e_cs[0], x, n16, self.nl);
-                want.out_cs16.add(e_cs[1], x, n16, self.nl);
+                want.lobe_cs16.add(e_cs[0], x, n, self.nl);
+                want.out_cs16.add(e_cs[1], x, n, self.nl);
                 cos[0].add(e_cos[0]);
                 cos[1].add(e_cos[1]);
                 let h = if x == 0 || x == one { 1 } else { 2 };
@@ -422,7 +421,7 @@ impl Brute {
 
 /// `got` (an exhaustive sweep of `c` over `n_lo..=n_hi`) against the brute force: every
 /// accumulator equal except the cos^n statistics, which must lie within their bounds.
-fn assert_matches_brute_force(got: &Acc, c: &Config, n_lo: u32, n_hi: u32, name: &str) {
+fn assert_matches_brute_force(got: &Acc, c: &Config, n_lo: u16, n_hi: u16, name: &str) {
     let b = Brute::new(c);
     let (want, cos) = b.run(n_lo, n_hi);
     assert_eq!(got.lobe_cs16, want.lobe_cs16, "{name}: lobe vs cs_16");
@@ -482,7 +481,7 @@ fn incremental_cos_n_is_within_its_derived_bound_of_powf() {
 }
 
 /// An exhaustive sweep of `c` over `n_lo..=n_hi`, skipping as `plan` says.
-fn exhaustive(c: &Config, n_lo: u32, n_hi: u32, plan: SkipPlan) -> sweep::ConfigRun {
+fn exhaustive(c: &Config, n_lo: u16, n_hi: u16, plan: SkipPlan) -> sweep::ConfigRun {
     let sp = spec(n_lo, n_hi, Mode::Exhaustive);
     sweep::run_config_with(c, &sp, Shard::ALL, &|_| {}, plan).unwrap()
 }
@@ -669,10 +668,7 @@ fn rerun_without_skipping_equals_a_run_that_never_skips() {
     assert!(!never.paths.reran_unskipped);
     assert_eq!(r.acc, never.acc);
     let am = r.acc.lobe_cs16.argmax.unwrap();
-    assert_eq!(
-        (r.acc.lobe_cs16.max_lsb, am.n as u32, am.x),
-        (0.0, N_MAX, 0)
-    );
+    assert_eq!((r.acc.lobe_cs16.max_lsb, am.n, am.x), (0.0, N_MAX, 0));
     assert_matches_brute_force(&r.acc, &c4, N_MAX, N_MAX, "u4");
     let u = |w, r, m, c| Config::uniform("u", w, r, m, c);
     for (c, n_lo) in [

@@ -194,7 +194,7 @@ fn pipeline_eval_chains_the_definition_exhaustively() {
                 for x in 0..=256u64 {
                     assert_eq!(
                         p.eval(x, n, None).unwrap().lobe,
-                        lobe_def(&c, x, n),
+                        lobe_def(&c, x, n.into()),
                         "{c:?}"
                     );
                 }
@@ -223,7 +223,7 @@ fn kernels_match(c: &Config, seed: u64) -> std::result::Result<(), TestCaseError
     let nlo = p.nl().map(|_| nl.as_slice());
     let want: Vec<(u128, u128)> = (0..len)
         .map(|i| {
-            let t = p.eval(x[i], n[i] as u32, nlo.map(|v| v[i])).unwrap();
+            let t = p.eval(x[i], n[i], nlo.map(|v| v[i])).unwrap();
             (t.lobe, t.out)
         })
         .collect();

@@ -87,7 +87,7 @@ fn inputs(f: u32, len: usize, seed: u64) -> (Vec<u64>, Vec<u16>) {
     let mut r = SplitMix64::new(seed);
     let x = (0..len).map(|_| r.below((1 << f) + 1)).collect();
     let n = (0..len)
-        .map(|_| (N_MIN + r.below(N_COUNT as u64) as u32) as u16)
+        .map(|_| N_MIN + r.below(N_COUNT as u64) as u16)
         .collect();
     (x, n)
 }
@@ -165,7 +165,7 @@ fn sweep16(k: &Kernel, threads: usize) -> (f64, f64) {
         .unwrap();
     let run = || {
         pool.install(|| {
-            (N_MIN as u16..=N_MAX as u16)
+            (N_MIN..=N_MAX)
                 .into_par_iter()
                 .map_init(
                     || (vec![0u16; x.len()], vec![0u32; x.len()]),

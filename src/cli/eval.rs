@@ -46,7 +46,7 @@ fn parse_code(s: &str, what: &str) -> Result<u64> {
 pub fn run(a: EvalArgs) -> Result<i32> {
     let cfg = Config::load(&a.config)?;
     let p = Pipeline::new(&cfg)?;
-    p.check_n(a.n).map_err(flag("--n"))?;
+    let n = glint::datapath::exponent(a.n).map_err(flag("--n"))?;
     let x = match (a.x, &a.x_bits) {
         (Some(v), _) => quantize_unit(v, p.f_in(), "x").map_err(flag("--x"))?,
         (None, Some(b)) => {
@@ -57,7 +57,7 @@ pub fn run(a: EvalArgs) -> Result<i32> {
         (None, None) => unreachable!("clap requires --x or --x-bits"),
     };
     let nl = p.nl_code(a.nl).map_err(flag("--nl"))?;
-    let e = Explain::new(&p, x, a.n, nl)?;
+    let e = Explain::new(&p, x, n, nl)?;
     if a.json {
         outln!(
             "{}",

@@ -10,9 +10,28 @@ use crate::reference::{self, Linear, Model};
 use rayon::prelude::*;
 
 /// The smallest exponent.
-pub const N_MIN: u32 = 16;
+pub const N_MIN: u16 = 16;
 /// The largest exponent.
-pub const N_MAX: u32 = 1024;
+pub const N_MAX: u16 = 1024;
+/// An exponent given as a wider integer (e.g. from the command line), checked to lie in
+/// [`N_MIN`]..=[`N_MAX`]: the library's type for n, `u16`.
+///
+/// ```
+/// use glint::datapath::exponent;
+/// assert_eq!(exponent(1024).unwrap(), 1024u16);
+/// let e = exponent(70000).unwrap_err().to_string();
+/// assert!(e.contains("n = 70000 is out of range (allowed 16..=1024)"), "{e}");
+/// ```
+pub fn exponent(n: u32) -> Result<u16> {
+    if !(u32::from(N_MIN)..=u32::from(N_MAX)).contains(&n) {
+        return Err(Error::Input(format!(
+            "n = {n} is out of range (allowed {N_MIN}..={N_MAX})"
+        )));
+    }
+    // within N_MIN..=N_MAX, so it fits
+    Ok(n as u16)
+}
+
 /// How many exponents there are (the coefficient ROM's depth).
 pub const N_COUNT: usize = (N_MAX - N_MIN + 1) as usize;
 
@@ -45,12 +64,12 @@ pub struct Coefficient {
 
 impl Coefficient {
     /// c(n) raw.
-    pub fn raw(&self, n: u32) -> u128 {
+    pub fn raw(&self, n: u16) -> u128 {
         self.table[(n - N_MIN) as usize]
     }
 
     /// c(n) as a real number.
-    pub fn value(&self, n: u32) -> f64 {
+    pub fn value(&self, n: u16) -> f64 {
         self.format.to_f64(self.raw(n) as i128)
     }
 }

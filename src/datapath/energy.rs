@@ -46,13 +46,13 @@ pub fn energy_weight(model: Model, x_raw: u64, f_in: u32) -> u64 {
 }
 
 /// See [`Pipeline::first_lit`]: a bisection over x for the first code whose lobe is not 0.
-pub(super) fn first_lit(p: &Pipeline, n: u32) -> u64 {
+pub(super) fn first_lit(p: &Pipeline, n: u16) -> u64 {
     let one = 1u64 << p.f_in;
     first_true(0, one, |x| p.eval_raw(x, n, 0).0 > 0)
 }
 
 /// See [`Pipeline::energy_sums`]: the lit codes from [`first_lit`] up, N·L = 1.0.
-pub(super) fn energy_sums(p: &Pipeline, n: u32) -> (u128, u128) {
+pub(super) fn energy_sums(p: &Pipeline, n: u16) -> (u128, u128) {
     let one = 1u64 << p.f_in;
     let nl = p.nl.as_ref().map_or(0, |s| 1u64 << s.input_frac);
     let model = p.config().model;

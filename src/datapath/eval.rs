@@ -1,7 +1,6 @@
 //! Evaluation of a built pipeline: the input checks, the plain scalar model (one sample,
 //! with taps) and the figures computed over the input grid.
 
-use super::coef::{N_MAX, N_MIN};
 use super::hard::{self, HardCase};
 use super::{bound, energy, stage, Pipeline, StageKind, Tap, Trace};
 use crate::error::{Error, Result};
@@ -18,7 +17,7 @@ impl Pipeline {
     /// assert_eq!(t, p.eval(64881, 128, None).unwrap()); // 0.99·2^16 = 64880.64
     /// assert!(p.eval_f64(1.5, 128, None).is_err());
     /// ```
-    pub fn eval_f64(&self, x: f64, n: u32, nl: Option<f64>) -> Result<Trace> {
+    pub fn eval_f64(&self, x: f64, n: u16, nl: Option<f64>) -> Result<Trace> {
         let xq = super::quantize_unit(x, self.f_in, "x")?;
         let nlq = self.nl_code(nl)?;
         self.eval(xq, n, nlq)
@@ -40,10 +39,10 @@ impl Pipeline {
 
 /// The checks, the scalar model and the figures over the input grid.
 impl Pipeline {
-    /// Check one sample's inputs: x ≤ 1.0, n in [`N_MIN`]..=[`N_MAX`], N·L given (≤ 1.0)
+    /// Check one sample's inputs: x ≤ 1.0, n in [`N_MIN`](super::N_MIN)..=[`N_MAX`](super::N_MAX), N·L given (≤ 1.0)
     /// exactly when the pipeline has the N·L multiply ([`Pipeline::check_x`],
     /// [`Pipeline::check_n`], [`Pipeline::check_nl`] in turn).
-    pub fn check_inputs(&self, x: u64, n: u32, nl: Option<u64>) -> Result<()> {
+    pub fn check_inputs(&self, x: u64, n: u16, nl: Option<u64>) -> Result<()> {
         self.check_x(x)?;
         self.check_n(n)?;
         self.check_nl(nl)
@@ -61,14 +60,9 @@ impl Pipeline {
         Ok(())
     }
 
-    /// Check an exponent: n in [`N_MIN`]..=[`N_MAX`].
-    pub fn check_n(&self, n: u32) -> Result<()> {
-        if !(N_MIN..=N_MAX).contains(&n) {
-            return Err(Error::Input(format!(
-                "n = {n} is out of range (allowed {N_MIN}..={N_MAX})"
-            )));
-        }
-        Ok(())
+    /// Check an exponent: n in [`N_MIN`](super::N_MIN)..=[`N_MAX`](super::N_MAX).
+    pub fn check_n(&self, n: u16) -> Result<()> {
+        super::exponent(n.into()).map(|_| ())
     }
 
     /// Check an N·L code: given (≤ 1.0) exactly when the pipeline has the N·L multiply.
@@ -93,7 +87,7 @@ impl Pipeline {
 
     /// Evaluate one sample with every stage tapped: the plain scalar model, written with the
     /// functions of [`super::stage`].
-    pub fn eval(&self, x: u64, n: u32, nl: Option<u64>) -> Result<Trace> {
+    pub fn eval(&self, x: u64, n: u16, nl: Option<u64>) -> Result<Trace> {
         self.check_inputs(x, n, nl)?;
         let mut taps = Vec::with_capacity(9);
         let (lobe, out) = self.run(x, n, nl.unwrap_or(0), |kind, bits, format| {
@@ -122,7 +116,7 @@ impl Pipeline {
     /// let t = p.eval(255, 16, None).unwrap();
     /// assert_eq!((t.lobe, t.out), (240, 240));
     /// ```
-    pub fn eval_raw(&self, x: u64, n: u32, nl: u64) -> (u128, u128) {
+    pub fn eval_raw(&self, x: u64, n: u16, nl: u64) -> (u128, u128) {
         self.run(x, n, nl, |_, _, _| {})
     }
 
@@ -131,7 +125,7 @@ impl Pipeline {
     fn run(
         &self,
         x: u64,
-        n: u32,
+        n: u16,
         nl: u64,
         mut tap: impl FnMut(StageKind, u128, Format),
     ) -> (u128, u128) {
@@ -170,7 +164,7 @@ impl Pipeline {
 
     /// The first input code whose lobe is not 0 (the lobe is non-decreasing in x because
     /// every stage rounds monotonically, so every code below it has lobe 0 and output 0).
-    pub fn first_lit(&self, n: u32) -> u64 {
+    pub fn first_lit(&self, n: u16) -> u64 {
         energy::first_lit(self, n)
     }
 
@@ -178,7 +172,7 @@ impl Pipeline {
     /// Σ_{lit} h_k·w_k)` with `h_k` the half-cells of code k (1 at x = 0 and x = 1, else 2),
     /// `w_k` the raw [`energy_weight`](super::energy_weight) and `out_k` the raw output.
     /// Only the lit codes (from [`Pipeline::first_lit`]) are evaluated.
-    pub fn energy_sums(&self, n: u32) -> (u128, u128) {
+    pub fn energy_sums(&self, n: u16) -> (u128, u128) {
         energy::energy_sums(self, n)
     }
 
@@ -191,7 +185,7 @@ impl Pipeline {
     /// let r = p.albedo(100);
     /// assert!(r > 0.95 && r < 1.1, "{r}");
     /// ```
-    pub fn albedo(&self, n: u32) -> f64 {
+    pub fn albedo(&self, n: u16) -> f64 {
         energy::albedo_of_sum(self, self.energy_sums(n).0)
     }
 

@@ -51,7 +51,7 @@ pub struct Explain {
     /// The input code.
     pub x: Bits,
     /// The exponent.
-    pub n: u32,
+    pub n: u16,
     /// The N·L code, for the modified models.
     pub nl: Option<Bits>,
     /// Every stage that exists, in order.
@@ -86,7 +86,7 @@ pub fn quantize_unit(v: f64, frac: u32, what: &str) -> Result<u64> {
 
 impl Explain {
     /// Evaluate one sample (raw input codes) and gather the references.
-    pub fn new(p: &Pipeline, x: u64, n: u32, nl: Option<u64>) -> Result<Explain> {
+    pub fn new(p: &Pipeline, x: u64, n: u16, nl: Option<u64>) -> Result<Explain> {
         let t = p.eval(x, n, nl)?;
         let cfg = p.config();
         let xin = p.input_format();

@@ -54,7 +54,7 @@ pub struct HardCase {
 
 /// The exponents the tie search uses (the corners, powers of two, odd values and a spread
 /// in between).
-pub const TIE_NS: [u32; 24] = [
+pub const TIE_NS: [u16; 24] = [
     16, 17, 24, 31, 48, 64, 81, 100, 127, 160, 200, 255, 256, 320, 400, 511, 512, 640, 768, 850,
     960, 1000, 1023, 1024,
 ];
@@ -145,17 +145,12 @@ pub fn square_tie_operands(s: u32, limit: u128, count: usize) -> Vec<u128> {
 }
 
 /// A hard case.
-fn case(x: u64, n: u32, nl: Option<u64>, class: HardClass) -> HardCase {
-    HardCase {
-        x,
-        n: n as u16,
-        nl,
-        class,
-    }
+fn case(x: u64, n: u16, nl: Option<u64>, class: HardClass) -> HardCase {
+    HardCase { x, n, nl, class }
 }
 
 /// The output of stage `kind` (which the pipeline has) for one input.
-fn tap(p: &Pipeline, x: u64, n: u32, nl: Option<u64>, kind: StageKind) -> u128 {
+fn tap(p: &Pipeline, x: u64, n: u16, nl: Option<u64>, kind: StageKind) -> u128 {
     let t = p.eval(x, n, nl).expect("valid inputs");
     t.taps
         .iter()
@@ -166,7 +161,7 @@ fn tap(p: &Pipeline, x: u64, n: u32, nl: Option<u64>, kind: StageKind) -> u128 {
 
 /// The smallest x whose stage-`kind` output is at least `v` (the stages from `clamp` on are
 /// non-decreasing in x; `sub` and `mul` are non-increasing and not bisected).
-fn bisect_x(p: &Pipeline, n: u32, nl: Option<u64>, kind: StageKind, v: u128) -> Option<u64> {
+fn bisect_x(p: &Pipeline, n: u16, nl: Option<u64>, kind: StageKind, v: u128) -> Option<u64> {
     let one = 1u64 << p.f_in;
     if tap(p, one, n, nl, kind) < v {
         return None;
@@ -225,7 +220,7 @@ fn clamp_edges(p: &Pipeline, nl_one: Option<u64>) -> Vec<HardCase> {
 }
 
 /// The ties of stage `kind` at exponent `n` (none for the exact stages `sub` and `clamp`).
-fn ties(p: &Pipeline, n: u32, nl_one: Option<u64>, kind: StageKind) -> Vec<HardCase> {
+fn ties(p: &Pipeline, n: u16, nl_one: Option<u64>, kind: StageKind) -> Vec<HardCase> {
     let one = 1u64 << p.f_in;
     let tie = HardClass::Tie(kind);
     match kind {
@@ -256,7 +251,7 @@ fn ties(p: &Pipeline, n: u32, nl_one: Option<u64>, kind: StageKind) -> Vec<HardC
 /// smallest x reaching a target; it is a tie only if the target is hit exactly).
 fn reaching(
     p: &Pipeline,
-    n: u32,
+    n: u16,
     nl: Option<u64>,
     input: StageKind,
     targets: Vec<u128>,
@@ -271,7 +266,7 @@ fn reaching(
 }
 
 /// lobe · nl: N·L chosen for the lobe of a few lit inputs.
-fn nl_ties(p: &Pipeline, n: u32, nl_one: Option<u64>) -> Vec<HardCase> {
+fn nl_ties(p: &Pipeline, n: u16, nl_one: Option<u64>) -> Vec<HardCase> {
     let s = p.nl.expect("the pipeline has nl");
     let one = 1u64 << p.f_in;
     let mut v = Vec::new();

@@ -18,7 +18,9 @@ mod requant;
 pub mod stage;
 
 pub use bound::{rounding_error, truncation_error};
-pub use coef::{coef_f64, CoefForm, Coefficient, N_COUNT, N_MAX, N_MIN, SAFE_MAX_INPUT_FRAC};
+pub use coef::{
+    coef_f64, exponent, CoefForm, Coefficient, N_COUNT, N_MAX, N_MIN, SAFE_MAX_INPUT_FRAC,
+};
 pub use config::{
     parse_json, CoefMulSpec, CoefSource, Compensation, Config, InputSpec, NlSpec, StageSpec,
     MAX_TRUNCATE, PRESETS,

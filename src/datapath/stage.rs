@@ -20,7 +20,7 @@ pub fn sub(x: u128, f_in: u32) -> u128 {
 /// // n = 32, d = 0.25 (UQ1.4 raw 4): m = 0.5 (UQ7.4 raw 8)
 /// assert_eq!(mul(4, 32, 4, 4, Round::Trunc), 8);
 /// ```
-pub fn mul(d: u128, n: u32, f_in: u32, f_mul: u32, round: Round) -> u128 {
+pub fn mul(d: u128, n: u16, f_in: u32, f_mul: u32, round: Round) -> u128 {
     requantize((d * n as u128) as i128, f_in + 4, f_mul, round) as u128
 }
 

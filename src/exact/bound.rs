@@ -34,7 +34,7 @@ pub enum F64Form {
     /// 0..=63); `steps = 0` is the sampled sweep's and the hard cases' `exp(n·ln x)`.
     CosNExpLn {
         /// Multiplications by x after the restart.
-        steps: u32,
+        steps: u16,
     },
     /// `powf(x, n)` (`reference::cos_n`, used by `glint eval`).
     CosNPowf,
@@ -51,7 +51,7 @@ impl F64Form {
 
     /// The exhaustive sweep's form of `which` at exponent `n` whose group of 64 exponents
     /// starts at `n_first` (the sweep's `n_lo + 64·g`).
-    pub fn sweep(which: Reference, n: u32, n_first: u32) -> F64Form {
+    pub fn sweep(which: Reference, n: u16, n_first: u16) -> F64Form {
         match which {
             Reference::Cs16 => F64Form::Cs16,
             Reference::CosN => F64Form::CosNExpLn { steps: n - n_first },
@@ -76,7 +76,7 @@ fn x_f64(k: u64, f_in: u32) -> f64 {
 /// assert_eq!(f64_ref(F64Form::CosNPowf, k, f, n), cos_n(x, 77.0));
 /// assert_eq!(f64_ref(F64Form::CosNExpLn { steps: 0 }, k, f, n), (77.0 * x.ln()).exp());
 /// ```
-pub fn f64_ref(form: F64Form, k: u64, f_in: u32, n: u32) -> f64 {
+pub fn f64_ref(form: F64Form, k: u64, f_in: u32, n: u16) -> f64 {
     let x = x_f64(k, f_in);
     match form {
         // the clamped definition: past the clamp the f64 base is ≤ 0 and the value +0
@@ -102,9 +102,9 @@ fn gamma(k: u32) -> f64 {
 
 /// The terms of the cos^n bound, rounded up: `A − 1` with `A = (1 + 2λu)(1 + u)^steps`, and
 /// `η = (1 + 2λu)(1 + u) − 1` (the relative error of the computed `n₀·ln x`).
-fn cos_terms(steps: u32) -> (f64, f64) {
+fn cos_terms(steps: u16) -> (f64, f64) {
     let l = 2.0 * LIBM_ULPS * U;
-    let g = gamma(steps);
+    let g = gamma(steps.into());
     let am1 = (l + g + l * g) * MARGIN;
     let eta = (l + U + l * U) * MARGIN;
     (am1, eta)
@@ -124,7 +124,7 @@ fn cos_terms(steps: u32) -> (f64, f64) {
 ///     assert!(got.sub(&exact).abs() <= b);
 /// }
 /// ```
-pub fn f64_ref_error_bound_at(form: F64Form, k: u64, f_in: u32, n: u32) -> f64 {
+pub fn f64_ref_error_bound_at(form: F64Form, k: u64, f_in: u32, n: u16) -> f64 {
     let (_, hi) = enclose(form.reference(), k, f_in, n);
     // an upper bound of the exact reference as f64
     let r = hi.to_f64() * (1.0 + 4.0 * U) + TINY;
@@ -162,7 +162,7 @@ pub fn f64_ref_error_bound_at(form: F64Form, k: u64, f_in: u32, n: u32) -> f64 {
 /// assert!(b.abs < 15.01 * 2f64.powi(-53));
 /// assert!(b.lsb(48) < 0.47);
 /// ```
-pub fn f64_ref_error_bound(f_in: u32, n: u32, form: F64Form) -> RefBound {
+pub fn f64_ref_error_bound(f_in: u32, n: u16, form: F64Form) -> RefBound {
     let abs = match form {
         F64Form::Cs16 => {
             let one = 1u64 << f_in;
@@ -191,7 +191,7 @@ pub struct RefBound {
     /// The input width.
     pub f_in: u32,
     /// The exponent.
-    pub n: u32,
+    pub n: u16,
 }
 
 impl RefBound {

@@ -65,7 +65,7 @@ pub struct Sample {
     /// The x code (UQ1.F_in).
     pub x: u64,
     /// The exponent.
-    pub n: u32,
+    pub n: u16,
     /// The N·L code, for the modified models (`None`: N·L = 1.0 when the pipeline has the
     /// multiply, as in the sweep's exhaustive and stratified samples).
     pub nl: Option<u64>,
@@ -177,7 +177,7 @@ pub fn measured(p: &Pipeline, s: &Sample, target: Target) -> Result<Measured> {
 /// let m = Measured { raw: 0x8000, frac: 16, factor: Dyadic::int(1) };
 /// assert!(error_lsb(&m, Reference::CosN, 1, 1, 1).is_zero());
 /// ```
-pub fn error_lsb(m: &Measured, which: Reference, x: u64, f_in: u32, n: u32) -> Dyadic {
+pub fn error_lsb(m: &Measured, which: Reference, x: u64, f_in: u32, n: u16) -> Dyadic {
     let r = reference(which, x, f_in, n)
         .mul(&m.factor)
         .shl(m.frac as i64);
@@ -259,7 +259,7 @@ impl Prepared {
 /// assert_eq!(c.class, Class::of(&e));
 /// assert_eq!(c.err, e.to_f64());
 /// ```
-pub fn check(m: &Prepared, which: Reference, x: u64, f_in: u32, n: u32) -> Checked {
+pub fn check(m: &Prepared, which: Reference, x: u64, f_in: u32, n: u16) -> Checked {
     if let Some(c) = check_fast(m, which, x, f_in, n) {
         return c;
     }
@@ -273,7 +273,7 @@ pub fn check(m: &Prepared, which: Reference, x: u64, f_in: u32, n: u32) -> Check
 
 /// The enclosure path of [`check`]; `None` when it does not decide.
 #[inline]
-fn check_fast(m: &Prepared, which: Reference, x: u64, f_in: u32, n: u32) -> Option<Checked> {
+fn check_fast(m: &Prepared, which: Reference, x: u64, f_in: u32, n: u16) -> Option<Checked> {
     let (lo, hi) = enclose(which, x, f_in, n);
     let f = m.m.frac as i64;
     let (lo, hi) = (

@@ -32,7 +32,7 @@ impl Reference {
     }
 }
 
-fn check_args(k: u64, f_in: u32, n: u32) {
+fn check_args(k: u64, f_in: u32, n: u16) {
     assert!(
         (1..=63).contains(&f_in) && k <= 1u64 << f_in && n >= 1,
         "exact reference: x code {k} out of range for UQ1.{f_in}, or n = {n} < 1"
@@ -46,7 +46,7 @@ fn check_args(k: u64, f_in: u32, n: u32) {
 /// // n = 16: the base is x itself
 /// assert_eq!(glint::exact::cs16_base(3, 4, 16), 3 * 16);
 /// ```
-pub fn cs16_base(k: u64, f_in: u32, n: u32) -> i128 {
+pub fn cs16_base(k: u64, f_in: u32, n: u16) -> i128 {
     check_args(k, f_in, n);
     let one = 1i128 << f_in;
     16 * one - n as i128 * (one - k as i128)
@@ -61,7 +61,7 @@ pub fn cs16_base(k: u64, f_in: u32, n: u32) -> i128 {
 /// // past the clamp edge: 0
 /// assert!(cs16(0, 4, 32).is_zero());
 /// ```
-pub fn cs16(k: u64, f_in: u32, n: u32) -> Dyadic {
+pub fn cs16(k: u64, f_in: u32, n: u16) -> Dyadic {
     let b = cs16_base(k, f_in, n);
     if b <= 0 {
         return Dyadic::zero();
@@ -76,18 +76,18 @@ pub fn cs16(k: u64, f_in: u32, n: u32) -> Dyadic {
 /// assert_eq!(cos_n(3, 2, 16), Dyadic::new(3u64.pow(16).into(), -32));
 /// assert_eq!(cos_n(4, 2, 500), Dyadic::int(1));
 /// ```
-pub fn cos_n(k: u64, f_in: u32, n: u32) -> Dyadic {
+pub fn cos_n(k: u64, f_in: u32, n: u16) -> Dyadic {
     check_args(k, f_in, n);
     if k == 0 {
         return Dyadic::zero();
     }
     let t = k.trailing_zeros();
     let odd = BigInt::from(k >> t);
-    Dyadic::new(odd.pow(n), (t as i64 - f_in as i64) * n as i64)
+    Dyadic::new(odd.pow(u32::from(n)), (t as i64 - f_in as i64) * n as i64)
 }
 
 /// The exact reference `which` at code `k`.
-pub fn reference(which: Reference, k: u64, f_in: u32, n: u32) -> Dyadic {
+pub fn reference(which: Reference, k: u64, f_in: u32, n: u16) -> Dyadic {
     match which {
         Reference::Cs16 => cs16(k, f_in, n),
         Reference::CosN => cos_n(k, f_in, n),
@@ -154,7 +154,7 @@ impl Fp {
     /// `self^n` rounded down or up (square and multiply; every operand is positive, so
     /// rounding each product in one direction bounds the power in that direction).
     #[inline(always)]
-    pub(super) fn pow(self, mut n: u32, up: bool) -> Fp {
+    pub(super) fn pow(self, mut n: u16, up: bool) -> Fp {
         let mut acc: Option<Fp> = None;
         let mut b = self;
         loop {
@@ -247,14 +247,14 @@ impl Fp {
 /// let e = cos_n(12345, 16, 1024);
 /// assert!(lo <= e && e <= hi);
 /// ```
-pub fn enclosure(which: Reference, k: u64, f_in: u32, n: u32) -> (Dyadic, Dyadic) {
+pub fn enclosure(which: Reference, k: u64, f_in: u32, n: u16) -> (Dyadic, Dyadic) {
     let (lo, hi) = enclose(which, k, f_in, n);
     let d = |v: Fp| Dyadic::new(BigInt::from(v.m), v.e);
     (d(lo), d(hi))
 }
 
 /// Lower and upper bounds of a reference at a code: `lo ≤ exact ≤ hi`.
-pub(super) fn enclose(which: Reference, k: u64, f_in: u32, n: u32) -> (Fp, Fp) {
+pub(super) fn enclose(which: Reference, k: u64, f_in: u32, n: u16) -> (Fp, Fp) {
     match which {
         Reference::Cs16 => {
             let b = cs16_base(k, f_in, n);

@@ -132,7 +132,7 @@ fn factor_f64(p: &Pipeline, s: &Sample, target: Target) -> f64 {
 /// assert!(text.contains("lobe") && text.contains("cos^n"));
 /// assert!(sample_exact(&p, 1 << 20, 128, None).is_err());
 /// ```
-pub fn sample_exact(p: &Pipeline, x: u64, n: u32, nl: Option<u64>) -> Result<SampleExact> {
+pub fn sample_exact(p: &Pipeline, x: u64, n: u16, nl: Option<u64>) -> Result<SampleExact> {
     let nl_eval = p.nl.as_ref().map(|st| nl.unwrap_or(1u64 << st.input_frac));
     p.check_inputs(x, n, nl_eval)?;
     let s = Sample { x, n, nl };

@@ -69,7 +69,7 @@ pub(crate) fn eval_loop<const NL: bool, const COEF: bool, const TR: bool>(
             s = nlr.apply(s * nl[i] as u128);
         }
         if COEF {
-            let y = crq.apply(s * table[(n[i] as u32 - N_MIN) as usize]);
+            let y = crq.apply(s * table[(n[i] - N_MIN) as usize]);
             s = y.min(sat) & wrap;
         }
         out[i] = s as u64;

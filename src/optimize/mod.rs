@@ -17,7 +17,7 @@
 //! kept product column for a rounding mode other than `trunc`, and each stage's output
 //! register.
 
-use crate::datapath::{Compensation, Config, InputSpec, Pipeline, StageSpec};
+use crate::datapath::{Compensation, Config, InputSpec, Pipeline, StageSpec, N_MAX, N_MIN};
 use crate::error::{Error, Result};
 use crate::format::Round;
 use crate::kernel::Kernel;
@@ -34,7 +34,7 @@ pub struct Problem {
     /// The target: max error ≤ this many LSB of 2^−F.
     pub target_lsb: f64,
     /// The exponents every config must meet the target at.
-    pub n: RangeInclusive<u32>,
+    pub n: RangeInclusive<u16>,
     /// The rounding modes a stage may use.
     pub roundings: Vec<Round>,
     /// Whether squarings may be truncated.
@@ -64,9 +64,9 @@ impl Problem {
                 self.out_frac, self.extra
             ));
         }
-        if self.n.is_empty() || *self.n.start() < 16 || *self.n.end() > 1024 {
+        if self.n.is_empty() || *self.n.start() < N_MIN || *self.n.end() > N_MAX {
             return bad(format!(
-                "--n {}..={} is not allowed (a non-empty range within 16..=1024)",
+                "--n {}..={} is not allowed (a non-empty range within {N_MIN}..={N_MAX})",
                 self.n.start(),
                 self.n.end()
             ));
@@ -112,7 +112,7 @@ fn dropped_bit_count(p: u32, t: u32) -> u64 {
 }
 
 /// A config's exhaustive max error: (max |lobe − cs_16| in LSB, its (x, n)).
-pub fn max_error_lsb(p: &Pipeline, n: &RangeInclusive<u32>) -> (f64, u64, u32) {
+pub fn max_error_lsb(p: &Pipeline, n: &RangeInclusive<u16>) -> (f64, u64, u16) {
     let k = Kernel::new(p);
     let one = 1u64 << p.f_in;
     let x: Vec<u64> = (0..=one).collect();
@@ -121,7 +121,7 @@ pub fn max_error_lsb(p: &Pipeline, n: &RangeInclusive<u32>) -> (f64, u64, u32) {
     let mut lobe = vec![0u64; x.len()];
     let mut best = (-1.0, 0, *n.start());
     for nn in n.clone() {
-        let nv = vec![nn as u16; x.len()];
+        let nv = vec![nn; x.len()];
         k.lobe(&x, &nv, &mut lobe);
         for (i, &l) in lobe.iter().enumerate() {
             let e = (l as f64 - cs16(xf[i], nn as f64) * scale).abs();
@@ -219,7 +219,7 @@ pub struct Found {
     /// Its cost in bits.
     pub cost: u64,
     /// Its exhaustive max error in LSB and the (x, n) where it is reached.
-    pub error: (f64, u64, u32),
+    pub error: (f64, u64, u16),
     /// How many configs were swept.
     pub swept: usize,
 }

@@ -22,7 +22,7 @@ pub struct At {
     /// The angle θ (rad).
     pub theta: f64,
     /// The exponent n.
-    pub n: u32,
+    pub n: u16,
 }
 
 /// Extrema of Δ(θ, n) over θ ∈ [0, π/2], n = 16..=1024.
@@ -59,7 +59,7 @@ pub(super) struct Perturbation {
     /// sup over θ, n of |cs_16(paper clamp) − cs_16(exact clamp)|.
     pub(super) max: f64,
     /// The n of the supremum.
-    pub(super) n: u32,
+    pub(super) n: u16,
 }
 
 /// The largest [`clamp_perturbation`] over n = 16..=1024 (the first n on ties).
@@ -94,7 +94,7 @@ pub fn delta(theta: f64, n: f64, clamp: Clamp) -> f64 {
 pub(super) const DELTA_GRID: usize = 1200;
 
 /// (max, θ_max, min, θ_min) of Δ(·, n) by a dense grid and golden-section refinement.
-fn delta_extrema(n: u32, clamp: Clamp) -> (f64, f64, f64, f64) {
+fn delta_extrema(n: u16, clamp: Clamp) -> (f64, f64, f64, f64) {
     let nf = n as f64;
     let end = (12.0 / nf.sqrt()).min(FRAC_PI_2);
     let h = end / DELTA_GRID as f64;
@@ -128,7 +128,7 @@ fn delta_extrema(n: u32, clamp: Clamp) -> (f64, f64, f64, f64) {
 
 /// The extrema of Δ over θ and every n, with where they are attained (the first n on ties).
 fn delta_range(clamp: Clamp) -> DeltaRange {
-    let per_n: Vec<(u32, (f64, f64, f64, f64))> = (N_MIN..=N_MAX)
+    let per_n: Vec<(u16, (f64, f64, f64, f64))> = (N_MIN..=N_MAX)
         .into_par_iter()
         .map(|n| (n, delta_extrema(n, clamp)))
         .collect();

@@ -35,9 +35,9 @@ pub struct Range {
     /// Smallest value.
     pub min: f64,
     /// n of the largest value.
-    pub argmax_n: u32,
+    pub argmax_n: u16,
     /// n of the smallest value.
-    pub argmin_n: u32,
+    pub argmin_n: u16,
 }
 
 impl Range {

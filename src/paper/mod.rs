@@ -35,7 +35,7 @@ use std::path::Path;
 #[derive(Debug, Clone, Serialize)]
 pub struct PaperReport {
     /// Exponent range `[16, 1024]`.
-    pub n_range: [u32; 2],
+    pub n_range: [u16; 2],
     /// The verdict rules.
     pub rules: Vec<String>,
     /// One entry per model, in the paper's order.
@@ -47,7 +47,7 @@ pub struct PaperReport {
 }
 
 /// The paper's exponent range, n = 16..=1024.
-fn ns() -> impl Iterator<Item = u32> {
+fn ns() -> impl Iterator<Item = u16> {
     N_MIN..=N_MAX
 }
 

@@ -95,7 +95,7 @@ pub struct Attribution {
 #[derive(Debug, Clone, Serialize, PartialEq)]
 pub struct AttributionReport {
     /// The worst n, where the replay runs.
-    pub n: u32,
+    pub n: u16,
     /// Codes replayed (all, or a stride plus a window around the worst x).
     pub codes: u64,
     /// The lobe's max error with every stage as configured, in LSBs.
@@ -117,14 +117,14 @@ impl AttributionReport {
 fn replay_max(
     p: &Pipeline,
     coef: f64,
-    n: u32,
+    n: u16,
     xs: &[u64],
     f_in: u32,
     lobe_frac: u32,
     out_frac: u32,
 ) -> (f64, f64) {
     let k = Kernel::new(p);
-    let nv = vec![n as u16; xs.len()];
+    let nv = vec![n; xs.len()];
     let nl = vec![p.nl.as_ref().map_or(0, |s| 1u64 << s.input_frac); xs.len()];
     let (mut lobe, mut out) = (vec![0; xs.len()], vec![0; xs.len()]);
     let shift = p.f_in - f_in;
@@ -167,7 +167,7 @@ fn replay_codes(f_in: u32, worst_x: u64) -> Vec<u64> {
 }
 
 /// The attribution of `p` at its worst input `(worst_n, worst_x)`.
-pub(super) fn attribution(p: &Pipeline, worst_n: u32, worst_x: u64) -> Option<AttributionReport> {
+pub(super) fn attribution(p: &Pipeline, worst_n: u16, worst_x: u64) -> Option<AttributionReport> {
     let cfg = p.config();
     let xs = replay_codes(p.f_in, worst_x);
     let coef = p.coef.as_ref().map_or(1.0, |_| {

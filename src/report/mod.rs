@@ -159,7 +159,7 @@ pub struct ConfigReport {
     /// Max over n of the grid reflectance of the output (None when there is no coef stage).
     pub max_albedo: Option<f64>,
     /// The n of the maximum.
-    pub max_albedo_n: Option<u32>,
+    pub max_albedo_n: Option<u16>,
     /// Min over n of the reflectance.
     pub min_albedo: Option<f64>,
     /// How many n have reflectance above 1.
@@ -193,7 +193,7 @@ pub struct Report {
     /// The crate version that wrote it.
     pub glint_version: String,
     /// The exponents swept (inclusive).
-    pub n_range: [u32; 2],
+    pub n_range: [u16; 2],
     /// One entry per config of the family.
     pub configs: Vec<ConfigReport>,
     /// Paper, exact and safe coefficients side by side (only `glint report` fills it).
@@ -277,7 +277,7 @@ pub fn build(state: &State, timing: bool) -> crate::Result<Report> {
         for (i, &v) in albedo.iter().enumerate() {
             if v > amax {
                 amax = v;
-                amax_n = state.spec.n_lo + i as u32;
+                amax_n = state.spec.n_lo + i as u16;
             }
             amin = amin.min(v);
         }
@@ -323,7 +323,7 @@ pub fn build(state: &State, timing: bool) -> crate::Result<Report> {
                 0
             },
             albedo: if has_coef { albedo } else { vec![] },
-            attribution: worst.and_then(|w| attribution::attribution(&p, w.n as u32, w.x)),
+            attribution: worst.and_then(|w| attribution::attribution(&p, w.n, w.x)),
         });
     }
     let mut r = Report {

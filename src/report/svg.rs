@@ -353,13 +353,13 @@ fn error_over_x_plot(r: &Report) -> Option<String> {
     let (Some(w), Ok(p)) = (&c.vs_cs16.argmax, Pipeline::new(&c.config)) else {
         return None;
     };
-    let n = w.n as u32;
+    let n = w.n;
     let one = 1u64 << p.f_in;
     let lo = p.first_lit(n).saturating_sub(1);
     let step = ((one - lo) / 2048).max(1);
     let xs: Vec<u64> = (lo..=one).step_by(step as usize).collect();
     let k = Kernel::new(&p);
-    let nv = vec![n as u16; xs.len()];
+    let nv = vec![n; xs.len()];
     let nl = vec![p.nl.as_ref().map_or(0, |s| 1u64 << s.input_frac); xs.len()];
     let (mut lobe, mut o) = (vec![0; xs.len()], vec![0; xs.len()]);
     k.eval(

@@ -58,7 +58,7 @@ struct Block<O> {
 }
 
 impl<O: Buf> Block<O> {
-    fn new(ctx: &Ctx, base: u64, hi: u64, n0: u32) -> Block<O> {
+    fn new(ctx: &Ctx, base: u64, hi: u64, n0: u16) -> Block<O> {
         let inv = 1.0 / ctx.one as f64;
         let len = (hi - base) as usize;
         let xf: Vec<f64> = (base..hi).map(|x| x as f64 * inv).collect();
@@ -79,8 +79,8 @@ impl<O: Buf> Block<O> {
     }
 
     /// Evaluate the codes from buffer index `r0` on at `n`.
-    fn eval(&mut self, k: &Kernel, n: u32, r0: usize) {
-        self.n[r0..].fill(n as u16);
+    fn eval(&mut self, k: &Kernel, n: u16, r0: usize) {
+        self.n[r0..].fill(n);
         O::eval(
             k,
             &self.x[r0..],
@@ -92,7 +92,7 @@ impl<O: Buf> Block<O> {
     }
 
     /// The row of the codes from buffer index `r0` on at `n`, measured from its index `first`.
-    fn row<'a>(&'a self, ctx: &Ctx, n: u32, r0: usize, first: usize) -> Row<'a, O> {
+    fn row<'a>(&'a self, ctx: &Ctx, n: u16, r0: usize, first: usize) -> Row<'a, O> {
         Row {
             lobe: &self.lobe[r0..],
             out: &self.out[r0..],
@@ -117,8 +117,8 @@ impl Ctx {
     /// they are added in bulk as samples with error 0 (count, exact, faithful; lobe and output
     /// 0, so no decrease and no energy). Each evaluated row starts one code before its first
     /// evaluated code, for the monotonicity pair (and that code is checked to be unlit).
-    pub(super) fn block<O: Buf>(&self, part: &mut Part, lo: u64, hi: u64, n_lo: u32, n_hi: u32) {
-        let cut = |n: u32| {
+    pub(super) fn block<O: Buf>(&self, part: &mut Part, lo: u64, hi: u64, n_lo: u16, n_hi: u16) {
+        let cut = |n: u16| {
             self.cut
                 .get((n - N_MIN) as usize)
                 .map_or(lo, |&c| c.clamp(lo, hi))
@@ -161,11 +161,10 @@ impl Ctx {
         row: &Row<O>,
         rs: &RowSums,
         x0: u64,
-        n: u32,
+        n: u16,
         skipped: u64,
     ) {
         let (acc, paths) = (&mut part.acc, &mut part.paths);
-        let n16 = n as u16;
         let stats = [
             &mut acc.lobe_cs16,
             &mut acc.lobe_cos_n,
@@ -175,12 +174,12 @@ impl Ctx {
         for (k, st) in stats.into_iter().enumerate() {
             if rs.err[k].max_abs() < WIDE_BELOW {
                 paths.wide_rows += (rs.err[k].wide_blocks > 0) as u64;
-                merge_row(st, &rs.err[k], k, row, x0, n16, self.nl_one);
+                merge_row(st, &rs.err[k], k, row, x0, n, self.nl_one);
             } else {
                 paths.scalar_rows += 1;
                 // errors too large for the fast sums: the exact scalar definition
                 for i in row.first..row.lobe.len() {
-                    st.add(errors(row, i)[k], x0 + i as u64, n16, self.nl_one);
+                    st.add(errors(row, i)[k], x0 + i as u64, n, self.nl_one);
                 }
             }
             // the skipped codes: error 0 to within the sums' resolution

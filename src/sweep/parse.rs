@@ -105,7 +105,7 @@ pub fn parse_roundings(s: &str) -> Result<Vec<Round>> {
 /// assert!(glint::sweep::parse_n_range("8..=64").is_err());
 /// assert!(glint::sweep::parse_n_range("16..16").is_err());
 /// ```
-pub fn parse_n_range(s: &str) -> Result<(u32, u32)> {
+pub fn parse_n_range(s: &str) -> Result<(u16, u16)> {
     let bad = || {
         Error::Input(format!(
             "n range '{s}' is not a range within {N_MIN}..={N_MAX} (e.g. {N_MIN}..={N_MAX})"
@@ -114,14 +114,15 @@ pub fn parse_n_range(s: &str) -> Result<(u32, u32)> {
     let (a, b) = match parse_range(s) {
         Some(r) => r.map_err(|_| bad())?,
         None => {
-            let a = s.trim().parse().map_err(|_| bad())?;
+            let a: u32 = s.trim().parse().map_err(|_| bad())?;
             (a, a)
         }
     };
-    if a < N_MIN || b > N_MAX || a > b {
+    if a < N_MIN.into() || b > N_MAX.into() || a > b {
         return Err(bad());
     }
-    Ok((a, b))
+    // within N_MIN..=N_MAX, so both fit
+    Ok((a as u16, b as u16))
 }
 
 #[cfg(test)]

@@ -10,7 +10,7 @@ use crate::kernel::Kernel;
 /// Codes per exhaustive chunk.
 pub const BLOCK: u64 = 4096;
 /// Exponents per exhaustive chunk.
-pub const N_GROUP: u32 = 64;
+pub const N_GROUP: u16 = 64;
 /// A sampled sweep computes its energy sums exactly over the lit input grid (every code from
 /// [`Pipeline::first_lit`] up, every n) when that grid has at most this many samples (q24
 /// over all n: about 1.1·10⁹); otherwise they are estimated from the strata.
@@ -23,11 +23,11 @@ pub(super) enum Chunk {
     Block {
         lo: u64,
         hi: u64,
-        n_lo: u32,
-        n_hi: u32,
+        n_lo: u16,
+        n_hi: u16,
     },
     /// Stratified samples at one n.
-    Strata { n: u32 },
+    Strata { n: u16 },
     /// The hard cases.
     Hard,
     /// Sampled mode with exact energy: the output's energy sum over the lit codes of

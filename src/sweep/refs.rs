@@ -33,7 +33,7 @@
 /// assert!((cos_n_at(0.5, 16) / 0.5f64.powi(16) - 1.0).abs() < 1e-14);
 /// ```
 #[inline]
-pub fn cos_n_at(x: f64, n: u32) -> f64 {
+pub fn cos_n_at(x: f64, n: u16) -> f64 {
     if x > 0.0 {
         (n as f64 * x.ln()).exp()
     } else {
@@ -60,7 +60,7 @@ pub struct CosPow {
 
 impl CosPow {
     /// Start at exponent `n0` for the cosines `x` (each in [0, 1]).
-    pub fn new(x: Vec<f64>, n0: u32) -> CosPow {
+    pub fn new(x: Vec<f64>, n0: u16) -> CosPow {
         let c = x.iter().map(|&x| cos_n_at(x, n0)).collect();
         CosPow { x, c }
     }

@@ -39,7 +39,7 @@ impl Batch {
 impl Ctx {
     /// A strata chunk: `samples / n_count` codes at `n`, one per equal stratum of the code
     /// range (drawn from the SplitMix64 stream of `(seed, n)`), each with its left neighbour.
-    pub(super) fn strata(&self, acc: &mut Acc, n: u32, samples: u64, seed: u64) {
+    pub(super) fn strata(&self, acc: &mut Acc, n: u16, samples: u64, seed: u64) {
         let inv = 1.0 / self.one as f64;
         let n_count = (self.spec.n_hi - self.spec.n_lo + 1) as u64;
         let codes = self.one + 1;
@@ -57,7 +57,7 @@ impl Ctx {
             let half_cells = 2 * (hi - lo) - (lo == 0) as u64 - (hi == codes) as u64;
             weight[j as usize] = half_cells as u128;
         }
-        b.n.fill(n as u16);
+        b.n.fill(n);
         b.run(&self.k, self.nl_one.is_some());
         let a = n as f64 / 16.0;
         let mut asum = 0u128;
@@ -88,7 +88,7 @@ impl Ctx {
             .p
             .hard_cases()
             .into_iter()
-            .filter(|c| self.spec.has_n(c.n as u32))
+            .filter(|c| self.spec.has_n(c.n))
             .collect();
         let mut b = Batch::new(cases.len(), self.nl_one);
         for (i, c) in cases.iter().enumerate() {
@@ -103,7 +103,7 @@ impl Ctx {
             .as_ref()
             .map(|s| 1.0 / (s.input_frac as f64).exp2());
         for (i, c) in cases.iter().enumerate() {
-            let n = c.n as u32;
+            let n = c.n;
             let xf = c.x as f64 * inv;
             let (cs, cosn) = (cs16_f64(n as f64 / 16.0, 1.0 - xf), cos_n_at(xf, n));
             let nlf = match (c.nl, nl_scale) {
@@ -131,7 +131,7 @@ impl Ctx {
                 continue;
             }
             let s = (lit.max(lo) - lo) as usize;
-            nb[s..].fill(n as u16);
+            nb[s..].fill(n);
             let nl = self.nl_one.is_some().then_some(&nl[s..]);
             O::eval(
                 &self.k,
@@ -153,7 +153,7 @@ impl Ctx {
         &self,
         acc: &mut Acc,
         x: u64,
-        n: u32,
+        n: u16,
         nl: Option<u64>,
         nlf: f64,
         lobe: u64,
@@ -161,14 +161,12 @@ impl Ctx {
         cs: f64,
         cosn: f64,
     ) {
-        let n16 = n as u16;
         let c = self.coef[(n - N_MIN) as usize] * nlf;
         let lf = lobe as f64;
         let of = out as f64;
-        acc.lobe_cs16.add(lf - cs * self.lobe_scale, x, n16, nl);
-        acc.lobe_cos_n.add(lf - cosn * self.lobe_scale, x, n16, nl);
-        acc.out_cs16.add(of - c * cs * self.out_scale, x, n16, nl);
-        acc.out_cos_n
-            .add(of - c * cosn * self.out_scale, x, n16, nl);
+        acc.lobe_cs16.add(lf - cs * self.lobe_scale, x, n, nl);
+        acc.lobe_cos_n.add(lf - cosn * self.lobe_scale, x, n, nl);
+        acc.out_cs16.add(of - c * cs * self.out_scale, x, n, nl);
+        acc.out_cos_n.add(of - c * cosn * self.out_scale, x, n, nl);
     }
 }

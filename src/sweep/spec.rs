@@ -206,9 +206,9 @@ impl Shard {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 pub struct Spec {
     /// Smallest n.
-    pub n_lo: u32,
+    pub n_lo: u16,
     /// Largest n.
-    pub n_hi: u32,
+    pub n_hi: u16,
     /// `None`: exhaustive where codes × n ≤ `exhaustive_limit`, else sampled with the
     /// defaults; `Some` forces a mode for every config.
     pub mode: Option<Mode>,
@@ -252,7 +252,7 @@ impl Spec {
     }
 
     /// Whether `n` is in the sweep's range.
-    pub(super) fn has_n(&self, n: u32) -> bool {
+    pub(super) fn has_n(&self, n: u16) -> bool {
         (self.n_lo..=self.n_hi).contains(&n)
     }
 }

@@ -334,7 +334,7 @@ fn tap_columns(p: &Pipeline, inp: &gen::Inputs, nl: Option<&[u64]>) -> Vec<(Stag
         .collect();
     for i in 0..len {
         let t = p
-            .eval(inp.x[i], inp.n[i] as u32, nl.map(|v| v[i]))
+            .eval(inp.x[i], inp.n[i], nl.map(|v| v[i]))
             .expect("generated inputs are in range");
         for ((kind, col), tap) in taps.iter_mut().zip(&t.taps) {
             debug_assert_eq!(*kind, tap.kind);
