@@ -15,6 +15,7 @@
 //! let lobe = p.lobe_format().to_f64(t.lobe as i128);
 //! assert!((lobe - glint::reference::cs16(0.99, 128.0)).abs() < 1.0 / 2048.0);
 //! ```
+pub mod bench;
 pub mod bisect;
 pub mod cluster;
 pub mod datapath;

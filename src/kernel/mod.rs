@@ -67,6 +67,24 @@ impl Isa {
         }
     }
 
+    /// The ISA of a name (see [`Isa::name`]).
+    ///
+    /// ```
+    /// use glint::kernel::Isa;
+    /// assert_eq!(Isa::parse("avx2").unwrap(), Isa::Avx2);
+    /// assert!(Isa::parse("neon").unwrap_err().to_string().contains("allowed scalar, avx2, avx512"));
+    /// ```
+    pub fn parse(name: &str) -> crate::Result<Isa> {
+        Isa::ALL
+            .into_iter()
+            .find(|i| i.name() == name)
+            .ok_or_else(|| {
+                crate::Error::Input(format!(
+                    "ISA '{name}' is unknown (allowed scalar, avx2, avx512)"
+                ))
+            })
+    }
+
     /// Whether this CPU can run the path.
     pub fn is_available(self) -> bool {
         match self {
