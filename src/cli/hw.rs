@@ -9,15 +9,8 @@ use std::time::Instant;
 
 #[derive(Args)]
 pub struct HwArgs {
-    /// A preset (q8, q12, q16, q24) or the path of a JSON config: the family's base.
-    #[arg(long, default_value = "q16")]
-    config: String,
-    /// Uniform widths of the family (every stage's fraction bits): 8..=24, 8..24 or 8,12,16.
-    #[arg(long)]
-    widths: Option<String>,
-    /// Rounding modes of the family (every rounding stage): e.g. trunc,half-even.
-    #[arg(long)]
-    rounding: Option<String>,
+    #[command(flatten)]
+    family: super::FamilyArgs,
     /// ice40-hx8k, ecp5-25k or generic (gate and transistor counts, no place and route).
     #[arg(long, default_value = "ice40-hx8k")]
     target: String,
@@ -45,7 +38,7 @@ pub struct HwArgs {
 pub fn run(a: HwArgs) -> Result<i32> {
     let t = Instant::now();
     let target = Target::parse(&a.target)?;
-    let family = super::family(&a.config, a.widths.as_deref(), a.rounding.as_deref())?;
+    let family = a.family.family()?;
     let mut opts = Options::new(a.out.join("logs"));
     opts.pipe = hw::Pipelining::parse(&a.pipe)?;
     if let Some(j) = a.jobs {

@@ -116,28 +116,43 @@ fn stdout_failed(e: std::io::Error) -> ! {
     std::process::exit(2);
 }
 
-/// Run the command line; returns the exit status.
-/// A library error about one input, prefixed with the command-line flag that gave it.
-/// The family of `--config` with `--widths` and `--rounding` (as `glint sweep` and `glint hw`
-/// take them), errors naming the flag.
-pub(crate) fn family(
-    config: &str,
-    widths: Option<&str>,
-    rounding: Option<&str>,
-) -> glint::Result<Vec<glint::datapath::Config>> {
-    use glint::sweep;
-    let base = glint::datapath::Config::load(config)?;
-    let widths = widths
-        .map(sweep::parse_widths)
-        .transpose()
-        .map_err(flag("--widths"))?;
-    let rounds = rounding
-        .map(sweep::parse_roundings)
-        .transpose()
-        .map_err(flag("--rounding"))?;
-    Ok(sweep::expand(&base, widths.as_deref(), rounds.as_deref()))
+/// `--config` with `--widths` and `--rounding`: a family of configs, as `glint sweep` and
+/// `glint hw` take it.
+#[derive(clap::Args)]
+pub(crate) struct FamilyArgs {
+    /// A preset (q8, q12, q16, q24) or the path of a JSON config: the family's base.
+    #[arg(long, default_value = "q16")]
+    config: String,
+    /// Uniform widths of the family (every stage's fraction bits): 8..=24, 8..24 or 8,12,16.
+    #[arg(long)]
+    widths: Option<String>,
+    /// Rounding modes of the family (every rounding stage): e.g. trunc,half-even.
+    #[arg(long)]
+    rounding: Option<String>,
 }
 
+impl FamilyArgs {
+    /// The family's configs, errors naming the flag.
+    pub(crate) fn family(&self) -> glint::Result<Vec<glint::datapath::Config>> {
+        use glint::sweep;
+        let base = glint::datapath::Config::load(&self.config)?;
+        let widths = self
+            .widths
+            .as_deref()
+            .map(sweep::parse_widths)
+            .transpose()
+            .map_err(flag("--widths"))?;
+        let rounds = self
+            .rounding
+            .as_deref()
+            .map(sweep::parse_roundings)
+            .transpose()
+            .map_err(flag("--rounding"))?;
+        Ok(sweep::expand(&base, widths.as_deref(), rounds.as_deref()))
+    }
+}
+
+/// A library error about one input, prefixed with the command-line flag that gave it.
 pub(crate) fn flag(name: &'static str) -> impl Fn(glint::Error) -> glint::Error {
     move |e| match e {
         glint::Error::Input(m) => glint::Error::Input(format!("{name}: {m}")),
@@ -145,6 +160,7 @@ pub(crate) fn flag(name: &'static str) -> impl Fn(glint::Error) -> glint::Error 
     }
 }
 
+/// Run the command line; returns the exit status.
 pub fn main() -> i32 {
     let cli = match Cli::try_parse() {
         Ok(c) => c,

@@ -16,15 +16,8 @@ pub const STATE_FILE: &str = "sweep-state.json";
 
 #[derive(Args)]
 pub struct SweepArgs {
-    /// A preset (q8, q12, q16, q24) or the path of a JSON config: the family's base.
-    #[arg(long, default_value = "q16")]
-    config: String,
-    /// Uniform widths of the family (every stage's fraction bits): 8..=24, 8..24 or 8,12,16.
-    #[arg(long)]
-    widths: Option<String>,
-    /// Rounding modes of the family (every rounding stage): e.g. trunc,half-even.
-    #[arg(long)]
-    rounding: Option<String>,
+    #[command(flatten)]
+    family: super::FamilyArgs,
     /// Exponent range (default: every n).
     #[arg(long, default_value_t = format!("{N_MIN}..={N_MAX}"))]
     n: String,
@@ -141,7 +134,7 @@ pub fn run(a: SweepArgs) -> Result<i32> {
         mode,
         ..Spec::default()
     };
-    let cfgs = super::family(&a.config, a.widths.as_deref(), a.rounding.as_deref())?;
+    let cfgs = a.family.family()?;
     let total = sweep::chunk_count(&cfgs, &spec, shard)?; // builds every config: errors before writing
     let bar = Bar::new(total, a.quiet);
     let state = sweep::run(&cfgs, &spec, shard, &|k| bar.inc(k))?;
