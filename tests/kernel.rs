@@ -6,11 +6,11 @@
 
 use glint::datapath::{CoefSource, Config, Pipeline};
 use glint::format::{Overflow, Round};
-use glint::kernel::hex::{line_digits, write_hex_lines, Field};
 use glint::kernel::stats::{ErrRow, Row, RowSums, Sample, EXACT_BELOW, WIDE_BELOW};
 use glint::kernel::{Isa, Kernel};
 use glint::reference::{self, Model};
 use glint::sweep::{SQ_SCALE, SUM_SCALE};
+use glint::vectors::hex::{line_digits, write_hex_lines, Column as Field};
 use proptest::prelude::*;
 use std::io::Write;
 use std::sync::Mutex;

@@ -24,12 +24,6 @@ mod narrow;
 pub mod stats;
 mod wide;
 
-/// The former path of [`crate::vectors::hex`] (hex lines are text formatting, not ISA code).
-#[doc(hidden)]
-pub mod hex {
-    pub use crate::vectors::hex::{hex_word, line_digits, write_hex_lines, Column as Field};
-}
-
 use crate::datapath::Pipeline;
 use narrow::{
     EvalConsts, Lane, LobeConsts, COEF_LINEAR, COEF_NONE, COEF_TABLE, RM_ADD, RM_TIE, RM_TRUNC,
@@ -164,30 +158,32 @@ impl<X: Lane, L: Lane> Job for NarrowLobe<'_, X, L> {
     }
 }
 
+/// The slices of one batch evaluation: inputs (`nl` empty without the N·L multiply) and
+/// outputs, of equal length.
+pub(crate) struct Io<'a, X, O> {
+    pub(crate) x: &'a [X],
+    pub(crate) n: &'a [u16],
+    pub(crate) nl: &'a [X],
+    pub(crate) lobe: &'a mut [O],
+    pub(crate) out: &'a mut [O],
+}
+
 struct NarrowEval<'a, X, O, const NL: bool, const COEF: u8> {
     k: &'a LobeConsts,
     e: &'a EvalConsts,
-    x: &'a [X],
-    n: &'a [u16],
-    nl: &'a [X],
-    lobe: &'a mut [O],
-    out: &'a mut [O],
+    io: Io<'a, X, O>,
 }
 
 impl<X: Lane, O: Lane, const NL: bool, const COEF: u8> Job for NarrowEval<'_, X, O, NL, COEF> {
     #[inline(always)]
     fn run(self) {
-        let (k, e, x, n, nl, l, o) = (self.k, self.e, self.x, self.n, self.nl, self.lobe, self.out);
+        let (k, e, io) = (self.k, self.e, self.io);
         match (k.left_shifts(), k.mode()) {
-            (_, RM_TSQ) => narrow::eval_loop::<X, O, NL, COEF, true, RM_TSQ>(k, e, x, n, nl, l, o),
-            (false, RM_TRUNC) => {
-                narrow::eval_loop::<X, O, NL, COEF, false, RM_TRUNC>(k, e, x, n, nl, l, o)
-            }
-            (false, RM_ADD) => {
-                narrow::eval_loop::<X, O, NL, COEF, false, RM_ADD>(k, e, x, n, nl, l, o)
-            }
-            (false, _) => narrow::eval_loop::<X, O, NL, COEF, false, RM_TIE>(k, e, x, n, nl, l, o),
-            (true, _) => narrow::eval_loop::<X, O, NL, COEF, true, RM_TIE>(k, e, x, n, nl, l, o),
+            (_, RM_TSQ) => narrow::eval_loop::<X, O, NL, COEF, true, RM_TSQ>(k, e, io),
+            (false, RM_TRUNC) => narrow::eval_loop::<X, O, NL, COEF, false, RM_TRUNC>(k, e, io),
+            (false, RM_ADD) => narrow::eval_loop::<X, O, NL, COEF, false, RM_ADD>(k, e, io),
+            (false, _) => narrow::eval_loop::<X, O, NL, COEF, false, RM_TIE>(k, e, io),
+            (true, _) => narrow::eval_loop::<X, O, NL, COEF, true, RM_TIE>(k, e, io),
         }
     }
 }
@@ -212,21 +208,17 @@ impl Job for WideLobe<'_> {
 
 struct WideEval<'a, const NL: bool, const COEF: bool> {
     p: &'a Pipeline,
-    x: &'a [u64],
-    n: &'a [u16],
-    nl: &'a [u64],
-    lobe: &'a mut [u64],
-    out: &'a mut [u64],
+    io: Io<'a, u64, u64>,
 }
 
 impl<const NL: bool, const COEF: bool> Job for WideEval<'_, NL, COEF> {
     #[inline(always)]
     fn run(self) {
-        let (p, x, n, nl, l, o) = (self.p, self.x, self.n, self.nl, self.lobe, self.out);
+        let (p, io) = (self.p, self.io);
         if wide::truncates(p) {
-            wide::eval_loop::<NL, COEF, true>(p, x, n, nl, l, o)
+            wide::eval_loop::<NL, COEF, true>(p, io)
         } else {
-            wide::eval_loop::<NL, COEF, false>(p, x, n, nl, l, o)
+            wide::eval_loop::<NL, COEF, false>(p, io)
         }
     }
 }
@@ -369,23 +361,20 @@ impl Kernel {
         assert!(x.len() == n.len() && x.len() == lobe.len() && x.len() == out.len());
         assert!(self.p.nl.is_none() || nl.is_some_and(|v| v.len() == x.len()));
         let nl = nl.unwrap_or(&[]);
+        let io = Io {
+            x,
+            n,
+            nl,
+            lobe,
+            out,
+        };
         match (&self.lobe_k, &self.eval_k) {
-            (Some(k), Some(e)) => self.narrow_eval(k, e, x, n, nl, lobe, out),
+            (Some(k), Some(e)) => self.narrow_eval(k, e, io),
             _ => {
                 let p = &self.p;
                 macro_rules! go {
                     ($nl:literal, $c:literal) => {
-                        dispatch(
-                            self.isa,
-                            WideEval::<$nl, $c> {
-                                p,
-                                x,
-                                n,
-                                nl,
-                                lobe,
-                                out,
-                            },
-                        )
+                        dispatch(self.isa, WideEval::<$nl, $c> { p, io })
                     };
                 }
                 match (p.nl.is_some(), p.coef.is_some()) {
@@ -427,7 +416,18 @@ impl Kernel {
             "eval_u32 needs narrow widths and outputs that fit u32 (see eval_fits_u32)"
         );
         let (k, e) = (self.lobe_k.as_ref().unwrap(), self.eval_k.as_ref().unwrap());
-        self.narrow_eval(k, e, x, n, nl.unwrap_or(&[]), lobe, out);
+        let nl = nl.unwrap_or(&[]);
+        self.narrow_eval(
+            k,
+            e,
+            Io {
+                x,
+                n,
+                nl,
+                lobe,
+                out,
+            },
+        );
     }
 
     /// Reduce one sweep row (see [`stats::Row`]) on this kernel's ISA: the four error
@@ -463,31 +463,10 @@ impl Kernel {
         stats::run_energy(self.isa, out, hw_lo, hw_hi)
     }
 
-    #[allow(clippy::too_many_arguments)]
-    fn narrow_eval<X: Lane, O: Lane>(
-        &self,
-        k: &LobeConsts,
-        e: &EvalConsts,
-        x: &[X],
-        n: &[u16],
-        nl: &[X],
-        lobe: &mut [O],
-        out: &mut [O],
-    ) {
+    fn narrow_eval<X: Lane, O: Lane>(&self, k: &LobeConsts, e: &EvalConsts, io: Io<X, O>) {
         macro_rules! go {
             ($nl:literal, $c:expr) => {
-                dispatch(
-                    self.isa,
-                    NarrowEval::<X, O, $nl, { $c }> {
-                        k,
-                        e,
-                        x,
-                        n,
-                        nl,
-                        lobe,
-                        out,
-                    },
-                )
+                dispatch(self.isa, NarrowEval::<X, O, $nl, { $c }> { k, e, io })
             };
         }
         let form = e.coef.as_ref().map_or(COEF_NONE, |c| c.form);

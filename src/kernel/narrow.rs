@@ -317,7 +317,6 @@ pub(crate) fn lobe_loop<X: Lane, L: Lane, const LS: bool, const RM: u8>(
 /// Lobe and output of every sample; `NL` and `COEF` are the stages that exist, fixed per
 /// call so that nothing per sample depends on the config.
 #[inline(always)]
-#[allow(clippy::too_many_arguments)]
 pub(crate) fn eval_loop<
     X: Lane,
     O: Lane,
@@ -328,12 +327,15 @@ pub(crate) fn eval_loop<
 >(
     k: &LobeConsts,
     e: &EvalConsts,
-    x: &[X],
-    n: &[u16],
-    nl: &[X],
-    lobe: &mut [O],
-    out: &mut [O],
+    io: super::Io<X, O>,
 ) {
+    let super::Io {
+        x,
+        n,
+        nl,
+        lobe,
+        out,
+    } = io;
     let k = *k;
     let nlr = e.nl.unwrap_or(k.mul);
     let (crq, a, b, sat, wrap, table) = match &e.coef {

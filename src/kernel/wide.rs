@@ -43,12 +43,15 @@ pub(crate) fn lobe_loop<const TR: bool>(p: &Pipeline, x: &[u64], n: &[u16], lobe
 #[inline(always)]
 pub(crate) fn eval_loop<const NL: bool, const COEF: bool, const TR: bool>(
     p: &Pipeline,
-    x: &[u64],
-    n: &[u16],
-    nl: &[u64],
-    lobe: &mut [u64],
-    out: &mut [u64],
+    io: super::Io<u64, u64>,
 ) {
+    let super::Io {
+        x,
+        n,
+        nl,
+        lobe,
+        out,
+    } = io;
     let (one_in, one_mul) = (1u128 << p.f_in, 1u128 << p.f_mul);
     let nlr = p.nl.map_or(p.mul, |s| s.rq);
     let (crq, table, sat, wrap) = match &p.coef {
