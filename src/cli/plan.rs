@@ -4,7 +4,7 @@
 
 use super::sweep::STATE_FILE;
 use clap::Args;
-use glint::cluster::{self, Engine, Plan, Sizing};
+use glint::cluster::{self, Calibration, Engine, Plan, Sizing};
 use glint::sweep::State;
 use glint::{Error, Result};
 use std::path::{Path, PathBuf};
@@ -89,6 +89,29 @@ fn utf8(p: &Path) -> Result<&str> {
         .ok_or_else(|| Error::Input(format!("{}: not a UTF-8 path", p.display())))
 }
 
+/// The one-line summary on stderr: shards, their size and time, and the calibration.
+fn summary(plan: &Plan, rate: f64, calibration: Option<&Calibration>) {
+    match calibration {
+        Some(c) => errln!(
+            "glint plan: {} shards of about {} samples, {:.3} s each at {:.3e} samples/s \
+             (calibrated: {} samples in {:.2} s on {} threads)",
+            plan.shards,
+            plan.samples_per_shard,
+            plan.est_seconds_per_shard,
+            rate,
+            c.samples,
+            c.seconds,
+            c.threads
+        ),
+        None => errln!(
+            "glint plan: {} shards of about {} samples, {:.3} s each at {rate:.3e} samples/s",
+            plan.shards,
+            plan.samples_per_shard,
+            plan.est_seconds_per_shard
+        ),
+    }
+}
+
 pub fn run(a: PlanArgs) -> Result<i32> {
     let engine = Engine::parse(&a.engine)?;
     for s in &a.sweep {
@@ -162,25 +185,7 @@ pub fn run(a: PlanArgs) -> Result<i32> {
         }
     }
     write(&dir.join("plan.json"), &plan.to_json(), false)?;
-    match calibration {
-        Some(c) => errln!(
-            "glint plan: {} shards of about {} samples, {:.3} s each at {:.3e} samples/s \
-             (calibrated: {} samples in {:.2} s on {} threads)",
-            plan.shards,
-            plan.samples_per_shard,
-            plan.est_seconds_per_shard,
-            rate,
-            c.samples,
-            c.seconds,
-            c.threads
-        ),
-        None => errln!(
-            "glint plan: {} shards of about {} samples, {:.3} s each at {rate:.3e} samples/s",
-            plan.shards,
-            plan.samples_per_shard,
-            plan.est_seconds_per_shard
-        ),
-    }
+    summary(&plan, rate, calibration.as_ref());
     outln!("{}", dir.join("plan.json").display());
     Ok(0)
 }

@@ -37,93 +37,10 @@ fn table(header: &[&str], rows: &[Vec<String>]) -> String {
 /// `hw.md`: one table row per config.
 pub fn to_markdown(target: Target, results: &[HwResult]) -> String {
     let mut s = format!("# Hardware cost on {}\n\n", target.name());
-    let yes_no = |b: bool| if b { "yes" } else { "no" }.to_string();
     if target == Target::Generic {
-        s.push_str(
-            "Yosys `synth -flatten -noabc`, flip-flops legalized to plain D flip-flops, logic \
-             mapped by ABC onto two-input gates and 2:1 muxes; transistors from \
-             `stat -tech cmos`; NAND2-eq = transistors / 4.\n\n",
-        );
-        let rows: Vec<Vec<String>> = results
-            .iter()
-            .map(|r| {
-                vec![
-                    r.config.clone(),
-                    opt(r.gates),
-                    opt(r.dff),
-                    opt(r.transistors),
-                    opt(r.nand2_eq.map(|v| format!("{v:.0}"))),
-                    r.latency_cycles.to_string(),
-                    yes_no(r.cached),
-                ]
-            })
-            .collect();
-        let h = [
-            "config",
-            ">gates",
-            ">DFF",
-            ">transistors",
-            ">NAND2-eq",
-            ">latency (cycles)",
-            "cached",
-        ];
-        s.push_str(&table(&h, &rows));
+        generic_table(&mut s, results);
     } else {
-        s.push_str(&format!(
-            "Yosys + nextpnr, seed {}, clock target {} MHz; Fmax post-route; throughput one \
-             sample per cycle; pipelining {}.\n\n",
-            flow::SEED,
-            flow::freq_mhz(target),
-            results.first().map_or_else(
-                || "-".to_string(),
-                |r| Pipelining::of_params(&r.params).to_string()
-            )
-        ));
-        let rows: Vec<Vec<String>> = results
-            .iter()
-            .map(|r| {
-                vec![
-                    r.config.clone(),
-                    opt(r.lut4),
-                    opt(r.carry),
-                    opt(r.dff),
-                    opt(r.dsp),
-                    opt(r.bram),
-                    match (r.lc_used, r.lc_total) {
-                        (Some(u), Some(t)) => format!("{u}/{t}"),
-                        _ => "–".into(),
-                    },
-                    opt(r.utilisation_pct.map(|v| format!("{v:.1} %"))),
-                    match r.fits {
-                        Some(true) => "yes".into(),
-                        Some(false) => "**no**".into(),
-                        None => "–".into(),
-                    },
-                    opt(r.fmax_mhz.map(|v| format!("{v:.2}"))),
-                    r.latency_cycles.to_string(),
-                    opt(r.latency_ns.map(|v| format!("{v:.1}"))),
-                    opt(r.throughput_sps.map(|v| format!("{:.2}", v / 1e6))),
-                    yes_no(r.cached),
-                ]
-            })
-            .collect();
-        let h = [
-            "config",
-            ">LUT4",
-            ">carry",
-            ">DFF",
-            ">DSP",
-            ">BRAM",
-            ">LCs",
-            ">util.",
-            "fits",
-            ">Fmax (MHz)",
-            ">latency (cycles)",
-            ">latency (ns)",
-            ">Msamples/s",
-            "cached",
-        ];
-        s.push_str(&table(&h, &rows));
+        fpga_table(&mut s, target, results);
     }
     if let Some(r) = results.first() {
         s.push_str("\nTools: ");
@@ -132,6 +49,102 @@ pub fn to_markdown(target: Target, results: &[HwResult]) -> String {
         s.push('\n');
     }
     s
+}
+
+fn yes_no(b: bool) -> String {
+    if b { "yes" } else { "no" }.to_string()
+}
+
+/// The generic target's note and table: gates, flip-flops, transistors.
+fn generic_table(s: &mut String, results: &[HwResult]) {
+    s.push_str(
+        "Yosys `synth -flatten -noabc`, flip-flops legalized to plain D flip-flops, logic \
+         mapped by ABC onto two-input gates and 2:1 muxes; transistors from \
+         `stat -tech cmos`; NAND2-eq = transistors / 4.\n\n",
+    );
+    let rows: Vec<Vec<String>> = results
+        .iter()
+        .map(|r| {
+            vec![
+                r.config.clone(),
+                opt(r.gates),
+                opt(r.dff),
+                opt(r.transistors),
+                opt(r.nand2_eq.map(|v| format!("{v:.0}"))),
+                r.latency_cycles.to_string(),
+                yes_no(r.cached),
+            ]
+        })
+        .collect();
+    let h = [
+        "config",
+        ">gates",
+        ">DFF",
+        ">transistors",
+        ">NAND2-eq",
+        ">latency (cycles)",
+        "cached",
+    ];
+    s.push_str(&table(&h, &rows));
+}
+
+/// An FPGA target's note and table: cells, utilisation, fit, Fmax, latency, throughput.
+fn fpga_table(s: &mut String, target: Target, results: &[HwResult]) {
+    s.push_str(&format!(
+        "Yosys + nextpnr, seed {}, clock target {} MHz; Fmax post-route; throughput one \
+         sample per cycle; pipelining {}.\n\n",
+        flow::SEED,
+        flow::freq_mhz(target),
+        results.first().map_or_else(
+            || "-".to_string(),
+            |r| Pipelining::of_params(&r.params).to_string()
+        )
+    ));
+    let rows: Vec<Vec<String>> = results
+        .iter()
+        .map(|r| {
+            vec![
+                r.config.clone(),
+                opt(r.lut4),
+                opt(r.carry),
+                opt(r.dff),
+                opt(r.dsp),
+                opt(r.bram),
+                match (r.lc_used, r.lc_total) {
+                    (Some(u), Some(t)) => format!("{u}/{t}"),
+                    _ => "–".into(),
+                },
+                opt(r.utilisation_pct.map(|v| format!("{v:.1} %"))),
+                match r.fits {
+                    Some(true) => "yes".into(),
+                    Some(false) => "**no**".into(),
+                    None => "–".into(),
+                },
+                opt(r.fmax_mhz.map(|v| format!("{v:.2}"))),
+                r.latency_cycles.to_string(),
+                opt(r.latency_ns.map(|v| format!("{v:.1}"))),
+                opt(r.throughput_sps.map(|v| format!("{:.2}", v / 1e6))),
+                yes_no(r.cached),
+            ]
+        })
+        .collect();
+    let h = [
+        "config",
+        ">LUT4",
+        ">carry",
+        ">DFF",
+        ">DSP",
+        ">BRAM",
+        ">LCs",
+        ">util.",
+        "fits",
+        ">Fmax (MHz)",
+        ">latency (cycles)",
+        ">latency (ns)",
+        ">Msamples/s",
+        "cached",
+    ];
+    s.push_str(&table(&h, &rows));
 }
 
 /// Write `hw.json` and `hw.md` into `dir` (created if missing), each atomically.

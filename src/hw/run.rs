@@ -206,6 +206,9 @@ fn read_log(path: &Path) -> Result<String> {
         .map_err(|e| Error::io(path, e))
 }
 
+/// One run in the scratch directory `dir`: Yosys and the figures of its `stat`, then, for an
+/// FPGA target, nextpnr and its utilisation and Fmax. Longer than ~80 lines on purpose: it is
+/// the flow's one sequence, each step reading the log of the step before, and reads in order.
 fn synthesize(
     job: &Job,
     sources: &[(String, Vec<u8>)],
