@@ -80,7 +80,8 @@ impl PaperReport {
                     s,
                     "| {} | {} | {:.6} | {:.5} | {} | {} | {} |",
                     m.model,
-                    f.objective,
+                    // a bar inside a table cell is `\|` (else it splits the cell)
+                    f.objective.replace('|', "\\|"),
                     f.a,
                     f.b,
                     e3(f.res.min),
