@@ -125,8 +125,21 @@ pub(crate) fn family(
     widths: Option<&str>,
     rounding: Option<&str>,
 ) -> glint::Result<Vec<glint::datapath::Config>> {
+    families(&[config.to_string()], widths, rounding)
+}
+
+/// The family of several `--config` bases, each expanded over `--widths` and `--rounding`
+/// ([`glint::sweep::expand_bases`]: names must differ), errors naming the flag.
+pub(crate) fn families(
+    configs: &[String],
+    widths: Option<&str>,
+    rounding: Option<&str>,
+) -> glint::Result<Vec<glint::datapath::Config>> {
     use glint::sweep;
-    let base = glint::datapath::Config::load(config)?;
+    let bases = configs
+        .iter()
+        .map(|c| glint::datapath::Config::load(c))
+        .collect::<glint::Result<Vec<_>>>()?;
     let widths = widths
         .map(sweep::parse_widths)
         .transpose()
@@ -135,7 +148,7 @@ pub(crate) fn family(
         .map(sweep::parse_roundings)
         .transpose()
         .map_err(flag("--rounding"))?;
-    Ok(sweep::expand(&base, widths.as_deref(), rounds.as_deref()))
+    sweep::expand_bases(&bases, widths.as_deref(), rounds.as_deref()).map_err(flag("--config"))
 }
 
 pub(crate) fn flag(name: &'static str) -> impl Fn(glint::Error) -> glint::Error {

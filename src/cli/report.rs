@@ -1,31 +1,33 @@
-//! `glint report`: the default sweep (q8, q12, q16, q20, q24 × trunc, half-even, Phong, paper
-//! coefficients, all n), the energy table (paper / exact / safe) and `glint paper`, into one
-//! directory.
+//! `glint report`: a family (by default [`glint::report::default_family`]: q8, q12, q16, q20,
+//! q24 × trunc, half-even, Phong, paper coefficients, all n), the energy table (paper / exact
+//! / safe) and `glint paper`, into one directory.
 
 use super::sweep::{Bar, STATE_FILE};
 use clap::Args;
-use glint::datapath::Config;
-use glint::format::Round;
+use glint::datapath::{N_MAX, N_MIN};
 use glint::sweep::{self, Shard, Spec};
 use glint::{Error, Result};
 use std::path::PathBuf;
 use std::time::Instant;
-
-/// The default family's widths.
-pub const WIDTHS: [u32; 5] = [8, 12, 16, 20, 24];
-/// The report sweeps exhaustively up to this many samples per config (the sweep's own rule,
-/// codes × n ≤ 2³⁰: q8, q12, q16 and q20 = 1.06·10⁹ samples), and samples the wider ones
-/// (2^24 stratified samples plus the hard cases; their energy is still exact over the lit
-/// grid, see [`glint::sweep::EXACT_ENERGY_LIMIT`]).
-pub const REPORT_EXHAUSTIVE_LIMIT: u64 = glint::sweep::EXHAUSTIVE_LIMIT;
-/// The energy table's widths (its full-grid evaluation grows with 2^width).
-pub const ENERGY_WIDTHS: [u32; 3] = [8, 12, 16];
 
 #[derive(Args)]
 pub struct ReportArgs {
     /// Output directory (created if missing).
     #[arg(long, default_value = "glint-report")]
     out: PathBuf,
+    /// A preset or the path of a JSON config: a base of the family instead of the default
+    /// family (repeat for several bases).
+    #[arg(long)]
+    config: Vec<String>,
+    /// Uniform widths of the family (every stage's fraction bits): 8..=24, 8..24 or 8,12,16.
+    #[arg(long)]
+    widths: Option<String>,
+    /// Rounding modes of the family (every rounding stage): e.g. trunc,half-even.
+    #[arg(long)]
+    rounding: Option<String>,
+    /// Exponent range.
+    #[arg(long, default_value_t = format!("{N_MIN}..={N_MAX}"))]
+    n: String,
     /// No progress bar.
     #[arg(long)]
     quiet: bool,
@@ -40,14 +42,20 @@ pub struct ReportArgs {
 
 pub fn run(a: ReportArgs) -> Result<i32> {
     let t = Instant::now();
-    let rounds = [Round::Trunc, Round::HalfEven];
-    let base = Config::preset("q16").expect("preset");
-    let mut cfgs = sweep::expand(&base, Some(&WIDTHS), Some(&rounds));
-    for c in &mut cfgs {
-        c.name = format!("q{}-{}", c.input.frac, c.mul.round.name());
-    }
+    let (n_lo, n_hi) = sweep::parse_n_range(&a.n).map_err(super::flag("--n"))?;
+    let cfgs = if a.config.is_empty() && a.widths.is_none() && a.rounding.is_none() {
+        glint::report::default_family()
+    } else {
+        let bases = if a.config.is_empty() {
+            vec!["q16".to_string()]
+        } else {
+            a.config.clone()
+        };
+        super::families(&bases, a.widths.as_deref(), a.rounding.as_deref())?
+    };
     let spec = Spec {
-        exhaustive_limit: REPORT_EXHAUSTIVE_LIMIT,
+        n_lo,
+        n_hi,
         ..Spec::default()
     };
     let total = sweep::chunk_count(&cfgs, &spec, Shard::ALL)?;
@@ -56,7 +64,9 @@ pub fn run(a: ReportArgs) -> Result<i32> {
     bar.finish();
     let mut report = glint::report::build(&state, true)?;
     report.add_hw(!a.hw, &a.out.join("hw-logs"));
-    report.energy = glint::report::energy_table(&ENERGY_WIDTHS, &rounds)?;
+    let (widths, rounds) = glint::report::energy_axes(&cfgs);
+    report.energy = glint::report::energy_table(&widths, &rounds)?;
+    report.paper_markdown = Some(glint::paper::reproduce().to_markdown());
     report.elapsed_s = t.elapsed().as_secs_f64();
     let io = |e| Error::io(&a.out, e);
     glint::report::write(&a.out, &report).map_err(io)?;
@@ -64,8 +74,8 @@ pub fn run(a: ReportArgs) -> Result<i32> {
     glint::report::write_atomic(&a.out.join(STATE_FILE), &json).map_err(io)?;
     glint::paper::write(&a.out).map_err(io)?;
     outln!(
-        "{} (and report.json, paper.md, paper.json, *.svg) in {:.1} s",
-        a.out.join("report.md").display(),
+        "{} (and report.md, report.json, paper.md, paper.json, *.svg) in {:.1} s",
+        a.out.join("report.html").display(),
         t.elapsed().as_secs_f64()
     );
     Ok(0)

@@ -16,9 +16,10 @@ pub const STATE_FILE: &str = "sweep-state.json";
 
 #[derive(Args)]
 pub struct SweepArgs {
-    /// A preset (q8, q12, q16, q24) or the path of a JSON config: the family's base.
+    /// A preset (q8, q12, q16, q24, qN, qN-ROUNDING) or the path of a JSON config: a base of
+    /// the family (repeat for several bases; default q16).
     #[arg(long, default_value = "q16")]
-    config: String,
+    config: Vec<String>,
     /// Uniform widths of the family (every stage's fraction bits): 8..=24, 8..24 or 8,12,16.
     #[arg(long)]
     widths: Option<String>,
@@ -141,7 +142,7 @@ pub fn run(a: SweepArgs) -> Result<i32> {
         mode,
         ..Spec::default()
     };
-    let cfgs = super::family(&a.config, a.widths.as_deref(), a.rounding.as_deref())?;
+    let cfgs = super::families(&a.config, a.widths.as_deref(), a.rounding.as_deref())?;
     let total = sweep::chunk_count(&cfgs, &spec, shard)?; // builds every config: errors before writing
     let bar = Bar::new(total, a.quiet);
     let state = sweep::run(&cfgs, &spec, shard, &|k| bar.inc(k))?;

@@ -23,13 +23,17 @@ impl Report {
         self.write_output(&mut s);
         self.write_attribution(&mut s);
         self.write_energy(&mut s);
-        let _ = writeln!(
-            s,
-            "\n## Plots\n\n- `max_error_vs_width.svg`: max lobe error vs width per rounding (log scale)\n\
-             - `error_over_x.svg`: lobe error over x at the worst n of the worst config\n\
-             - `accuracy_cost.svg`: max error against simulation cost (glint's own, not hardware), with the Pareto front\n\
-             - `cost_ice40_lut4.svg`, `cost_ecp5_dsp_lut.svg`, `cost_ice40_latency.svg`: max error against iCE40 LUT4, ECP5 DSP+LUT and iCE40 latency, each point named, Pareto-optimal configs marked (when hardware figures exist)\n"
-        );
+        let _ = writeln!(s, "\n## Plots\n");
+        let plots = super::svg::plots(self);
+        for p in &plots {
+            let _ = writeln!(s, "- `{}`: {}", p.file, p.caption);
+        }
+        if !plots.iter().any(|p| p.file.starts_with("cost_")) {
+            let _ = writeln!(
+                s,
+                "- `cost_ice40_lut4.svg`, `cost_ecp5_dsp_lut.svg`, `cost_ice40_latency.svg` (max error against iCE40 LUT4, ECP5 DSP+LUT and iCE40 latency) come with the hardware figures"
+            );
+        }
         s
     }
 

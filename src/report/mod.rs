@@ -3,12 +3,16 @@
 //! and the files (`report.json`, `report.md`, SVG plots), each written atomically.
 //!
 //! `attribution` replays the worst n with one rounding made exact, `markdown` renders
-//! report.md, `svg` draws the plots.
+//! report.md, `svg` draws the plots, `html` puts both (and the paper reproduction) on one
+//! self-contained page, report.html.
 
 mod attribution;
 mod cost;
+mod html;
 mod markdown;
 mod svg;
+
+pub use html::plot_id;
 
 pub use attribution::{Attribution, AttributionReport, AttributionTarget};
 pub use cost::{attach as attach_hw, recommend, HwCost, Recommendation, TARGETS as HW_TARGETS};
@@ -24,6 +28,52 @@ use std::time::Instant;
 
 /// A bound is reported as loose when it exceeds the measured maximum by more than this factor.
 pub const LOOSE_FACTOR: f64 = 4.0;
+
+/// The widths of `glint report`'s default family.
+pub const DEFAULT_WIDTHS: [u32; 5] = [8, 12, 16, 20, 24];
+/// The roundings of the default family.
+pub const DEFAULT_ROUNDINGS: [Round; 2] = [Round::Trunc, Round::HalfEven];
+/// The energy table covers a family's widths up to this one (its full-grid evaluation grows
+/// with 2^width).
+pub const ENERGY_MAX_WIDTH: u32 = 16;
+
+/// `glint report`'s default family: q16 expanded over [`DEFAULT_WIDTHS`] ×
+/// [`DEFAULT_ROUNDINGS`] (every stage's fraction bits, every rounding stage), Phong, paper
+/// coefficients, named by their presets `qW-ROUNDING`. The sweep's own rule makes q8 … q20
+/// exhaustive and samples q24.
+///
+/// ```
+/// let f = glint::report::default_family();
+/// assert_eq!(f.len(), 10);
+/// assert_eq!(f[1].name, "q8-half-even");
+/// let preset = glint::datapath::Config::preset("q8-half-even").unwrap();
+/// assert_eq!(f[1].normalized(), preset.normalized());
+/// ```
+pub fn default_family() -> Vec<Config> {
+    let base = Config::preset("q16").expect("q16 is a preset");
+    let mut cfgs = crate::sweep::expand(&base, Some(&DEFAULT_WIDTHS), Some(&DEFAULT_ROUNDINGS));
+    for c in &mut cfgs {
+        c.name = format!("q{}-{}", c.input.frac, c.mul.round.name());
+    }
+    cfgs
+}
+
+/// The energy table's axes for a family: its input widths up to [`ENERGY_MAX_WIDTH`] and the
+/// roundings of its uniformly rounded configs, each once, in order of appearance (for the
+/// default family: 8, 12, 16 × trunc, half-even).
+pub fn energy_axes(family: &[Config]) -> (Vec<u32>, Vec<Round>) {
+    let (mut widths, mut rounds) = (vec![], vec![]);
+    for c in family {
+        let w = c.input.frac;
+        if w <= ENERGY_MAX_WIDTH && !widths.contains(&w) {
+            widths.push(w);
+        }
+        if rounding_label(c) != "mixed" && !rounds.contains(&c.mul.round) {
+            rounds.push(c.mul.round);
+        }
+    }
+    (widths, rounds)
+}
 
 /// The worst input, ready to replay.
 #[derive(Debug, Clone, Serialize, PartialEq)]
@@ -204,6 +254,10 @@ pub struct Report {
     pub recommendations: Vec<Recommendation>,
     /// Wall time of the run in seconds (not part of the metrics).
     pub elapsed_s: f64,
+    /// paper.md, when the report comes with the paper reproduction (`glint report`): the
+    /// last section of report.html (paper.json holds its figures).
+    #[serde(skip)]
+    pub paper_markdown: Option<String>,
 }
 
 fn rounding_label(c: &Config) -> String {
@@ -334,6 +388,7 @@ pub fn build(state: &State, timing: bool) -> crate::Result<Report> {
         hw_notes: vec![],
         recommendations: vec![],
         elapsed_s: 0.0,
+        paper_markdown: None,
     };
     r.recommendations = recommend(&r);
     Ok(r)
@@ -404,8 +459,9 @@ pub fn write_atomic(path: &Path, contents: &str) -> std::io::Result<()> {
     std::fs::rename(&tmp, path)
 }
 
-/// Write `report.json`, `report.md`, the SVG plots and `configs/NAME.json` of every config
-/// that is not a preset into `dir` (created if missing).
+/// Write `report.json`, `report.md`, the SVG plots, `report.html` (all of them on one page)
+/// and `configs/NAME.json` of every config that is not a preset into `dir` (created if
+/// missing).
 pub fn write(dir: &Path, r: &Report) -> std::io::Result<()> {
     std::fs::create_dir_all(dir)?;
     write_atomic(&dir.join("report.json"), &r.to_json())?;
@@ -418,8 +474,9 @@ pub fn write(dir: &Path, r: &Report) -> std::io::Result<()> {
             write_atomic(&dir.join(arg), &json)?;
         }
     }
-    for (name, text) in svg::plots(r) {
-        write_atomic(&dir.join(name), &text)?;
+    let plots = svg::plots(r);
+    for p in &plots {
+        write_atomic(&dir.join(&p.file), &p.svg)?;
     }
-    Ok(())
+    write_atomic(&dir.join("report.html"), &html::page(r, &plots))
 }

@@ -1,5 +1,6 @@
 //! Hand-written SVG line and scatter charts (no plotting dependency).
 
+use super::html::esc;
 use super::{ConfigReport, Report};
 use crate::datapath::Pipeline;
 use crate::kernel::Kernel;
@@ -36,12 +37,6 @@ impl Series {
             dash: None,
         }
     }
-}
-
-fn esc(s: &str) -> String {
-    s.replace('&', "&amp;")
-        .replace('<', "&lt;")
-        .replace('>', "&gt;")
 }
 
 /// A point a chart can place: finite, and positive on a log axis.
@@ -288,13 +283,40 @@ fn chart_ticks(
     s
 }
 
-/// The three plots: (file name, SVG text).
-pub(super) fn plots(r: &Report) -> Vec<(String, String)> {
-    let mut out = vec![("max_error_vs_width.svg".into(), width_plot(r))];
-    if let Some(svg) = error_over_x_plot(r) {
-        out.push(("error_over_x.svg".into(), svg));
+/// One plot: its file name, what it shows (report.md's plot list and the HTML caption) and
+/// the SVG text.
+pub(super) struct Plot {
+    pub file: String,
+    pub caption: String,
+    pub svg: String,
+}
+
+impl Plot {
+    fn new(file: &str, caption: impl Into<String>, svg: String) -> Plot {
+        Plot {
+            file: file.into(),
+            caption: caption.into(),
+            svg,
+        }
     }
-    out.push(("accuracy_cost.svg".into(), cost_plot(r)));
+}
+
+/// Every plot of the report: the width plot, the error over x (when the worst config has a
+/// worst input), the simulation-cost plot and one plot per hardware cost that some config has.
+pub(super) fn plots(r: &Report) -> Vec<Plot> {
+    let mut out = vec![Plot::new(
+        "max_error_vs_width.svg",
+        "max lobe error vs width per rounding (log scale), measured (solid) and the analytic bound (dashed)",
+        width_plot(r),
+    )];
+    if let Some((caption, svg)) = error_over_x_plot(r) {
+        out.push(Plot::new("error_over_x.svg", caption, svg));
+    }
+    out.push(Plot::new(
+        "accuracy_cost.svg",
+        "max error against simulation cost (glint's own, not hardware), every point named, the Pareto front marked",
+        cost_plot(r),
+    ));
     out.extend(hw_plots(r));
     out
 }
@@ -344,8 +366,8 @@ fn width_plot(r: &Report) -> String {
 }
 
 /// Plot 2: the error over x at the worst n of the worst config (in LSBs of the lobe), when
-/// that config has a worst input and builds.
-fn error_over_x_plot(r: &Report) -> Option<String> {
+/// that config has a worst input and builds: (caption, SVG).
+fn error_over_x_plot(r: &Report) -> Option<(String, String)> {
     let c = r
         .configs
         .iter()
@@ -378,12 +400,19 @@ fn error_over_x_plot(r: &Report) -> Option<String> {
             (xf, l as f64 - cs16(xf, n as f64) * sc)
         })
         .collect();
-    Some(chart(
-        &format!("{}: lobe − cs16 over x at n = {n}", c.name),
-        "x",
-        "error (lobe LSBs)",
-        false,
-        &[Series::new(format!("n = {n}"), pts, true)],
+    let caption = format!(
+        "lobe error over x at the worst n of the worst config ({}, n = {n})",
+        c.name
+    );
+    Some((
+        caption,
+        chart(
+            &format!("{}: lobe − cs16 over x at n = {n}", c.name),
+            "x",
+            "error (lobe LSBs)",
+            false,
+            &[Series::new(format!("n = {n}"), pts, true)],
+        ),
     ))
 }
 
@@ -447,8 +476,8 @@ fn cost_plot(r: &Report) -> String {
     )
 }
 
-/// The hardware plots (file name, SVG): one per cost that some config has.
-fn hw_plots(r: &Report) -> Vec<(String, String)> {
+/// The hardware plots: one per cost that some config has.
+fn hw_plots(r: &Report) -> Vec<Plot> {
     type Cost = fn(&super::HwCost) -> Option<f64>;
     let axes: [(&str, &str, &str, Cost); 3] = [
         (
@@ -478,7 +507,10 @@ fn hw_plots(r: &Report) -> Vec<(String, String)> {
             .filter_map(|c| Some((c.name.clone(), f(c.hw.as_ref()?)?, c.vs_cs16.max_abs)))
             .collect();
         if !named.is_empty() {
-            out.push((file.to_string(), front_plot(title, xl, &named)));
+            let caption = format!(
+                "max error against {xl}, every point named, the Pareto-optimal configs marked"
+            );
+            out.push(Plot::new(file, caption, front_plot(title, xl, &named)));
         }
     }
     out

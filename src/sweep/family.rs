@@ -1,7 +1,38 @@
-//! Families: one base config expanded over word widths × rounding modes.
+//! Families: base configs expanded over word widths × rounding modes.
 
 use crate::datapath::Config;
+use crate::error::{Error, Result};
 use crate::format::Round;
+
+/// Every base expanded by [`expand`], in order; an error when two members share a name (their
+/// rows, replay lines and `configs/NAME.json` would be confused).
+///
+/// ```
+/// use glint::{datapath::Config, sweep::expand_bases};
+/// let q = |n| Config::preset(n).unwrap();
+/// assert_eq!(expand_bases(&[q("q8"), q("q12")], Some(&[8, 10]), None).unwrap().len(), 4);
+/// let e = expand_bases(&[q("q8"), q("q8")], None, None).unwrap_err();
+/// assert!(e.to_string().contains("'q8' twice"), "{e}");
+/// ```
+pub fn expand_bases(
+    bases: &[Config],
+    widths: Option<&[u32]>,
+    roundings: Option<&[Round]>,
+) -> Result<Vec<Config>> {
+    let mut out: Vec<Config> = vec![];
+    for b in bases {
+        for c in expand(b, widths, roundings) {
+            if out.iter().any(|o| o.name == c.name) {
+                return Err(Error::Input(format!(
+                    "the family has a config named '{}' twice (every member needs its own name: give the bases different \"name\"s)",
+                    c.name
+                )));
+            }
+            out.push(c);
+        }
+    }
+    Ok(out)
+}
 
 /// Expand a base config into a family: every `width` (all stages' fraction bits, including
 /// the input, N·L and output; the coefficient constants follow the output width unless the
