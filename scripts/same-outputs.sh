@@ -62,7 +62,7 @@ def strip(o):
 for dp, _, fs in os.walk(root):
     for f in fs:
         p = os.path.join(dp, f)
-        if f == "accuracy_cost.svg":
+        if f in ("accuracy_cost.svg", "report.html"):  # timings (report.html: report.md and every plot on one page)
             os.remove(p)
         elif f.endswith(".json") and os.path.getsize(p) < 200_000_000:
             try:

@@ -26,6 +26,7 @@ pub mod io;
 pub mod kernel;
 pub mod optimize;
 pub mod paper;
+pub mod progress;
 pub mod reference;
 pub mod report;
 pub mod rng;

@@ -463,8 +463,8 @@ fn sixty_four_shards_merge_to_the_unsharded_run_and_merging_is_idempotent() {
     };
     assert_eq!(files(&m1), files(&m2));
     // The state and the plots without a time axis byte for byte; the report but for the
-    // times measured as it is written (elapsed_s, ns_per_sample: also in report.md and the
-    // accuracy-cost plot, which are therefore not compared).
+    // times measured as it is written (elapsed_s, ns_per_sample: also in report.md, the
+    // accuracy-cost plot and report.html, which holds both, which are therefore not compared).
     for f in files(&m1) {
         let (a, b) = (
             std::fs::read(m1.join(&f)).unwrap(),
@@ -479,7 +479,7 @@ fn sixty_four_shards_merge_to_the_unsharded_run_and_merging_is_idempotent() {
                 assert!(nx > 0 && nx == ny);
                 assert_eq!(x.to_string(), y.to_string(), "{f}");
             }
-            "report.md" | "accuracy_cost.svg" => {}
+            "report.md" | "accuracy_cost.svg" | "report.html" => {}
             _ => assert!(a == b, "{f} differs between two merges of the same shards"),
         }
     }

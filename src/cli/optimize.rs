@@ -3,6 +3,7 @@
 use clap::Args;
 use glint::datapath::Pipeline;
 use glint::optimize::{search, Problem};
+use glint::progress::Progress;
 use glint::report::write_atomic;
 use glint::sweep::{parse_n_range, parse_roundings};
 use glint::{Error, Result};
@@ -34,6 +35,9 @@ pub struct OptimizeArgs {
     /// Output directory (best.json, proof.json).
     #[arg(long)]
     out: PathBuf,
+    /// No progress (a bar on a terminal, else a line every 10 s).
+    #[arg(long)]
+    quiet: bool,
 }
 
 pub fn run(a: OptimizeArgs) -> Result<i32> {
@@ -48,15 +52,17 @@ pub fn run(a: OptimizeArgs) -> Result<i32> {
         extra: a.extra,
     };
     pr.check()?;
+    // the search stops at the first config that meets the target: the ETA is for the worst case
+    let mut bar: Option<Progress> = None;
     let res = search(&pr, |i, total| {
-        if i % 64 == 0 {
-            let _ = std::io::Write::write_fmt(
-                &mut std::io::stderr(),
-                format_args!("\rglint optimize: {i}/{total} configs by cost"),
-            );
-        }
+        bar.get_or_insert_with(|| {
+            Progress::new("glint optimize", "configs by cost", total as u64, a.quiet)
+        })
+        .set(i as u64);
     })?;
-    errln!();
+    if let Some(b) = &bar {
+        b.finish();
+    }
     let (ok, f) = match res {
         Ok(f) => (true, f),
         Err(f) => (false, f),

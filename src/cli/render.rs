@@ -3,12 +3,10 @@
 
 use clap::Args;
 use glint::datapath::Config;
+use glint::progress::Progress;
 use glint::scene::{outputs, render, Scene};
 use glint::Result;
-use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
-use std::io::IsTerminal;
 use std::path::PathBuf;
-use std::sync::Once;
 use std::time::Instant;
 
 #[derive(Args)]
@@ -21,7 +19,7 @@ pub struct RenderArgs {
     /// A preset or config file that replaces every material's config.
     #[arg(long)]
     config: Option<String>,
-    /// No progress bar.
+    /// No progress (a bar on a terminal, else a line every 10 s) and no summary line.
     #[arg(long)]
     quiet: bool,
 }
@@ -31,23 +29,11 @@ pub fn run(a: RenderArgs) -> Result<i32> {
     let ov = a.config.as_deref().map(Config::load).transpose()?;
     let scene = Scene::load(&a.scene, ov.as_ref())?;
     let rows = scene.file.camera.height as u64;
-    let show = !a.quiet && std::io::stderr().is_terminal();
-    let bar = ProgressBar::with_draw_target(Some(rows), ProgressDrawTarget::hidden());
-    bar.set_style(
-        ProgressStyle::with_template("render {bar:40} {pos}/{len} rows {elapsed}")
-            .expect("template"),
-    );
+    let bar = Progress::new("glint render", "rows", rows, a.quiet);
     let start = Instant::now();
-    let once = Once::new();
-    let r = render(&scene, &|n| {
-        // Shown only once a render has taken a second.
-        if show && start.elapsed().as_secs_f64() > 1.0 {
-            once.call_once(|| bar.set_draw_target(ProgressDrawTarget::stderr()));
-        }
-        bar.inc(n);
-    })?;
+    let r = render(&scene, &|n| bar.inc(n))?;
     let secs = start.elapsed().as_secs_f64();
-    bar.finish_and_clear();
+    bar.finish();
     let o = outputs(
         &r,
         scene.file.exposure,

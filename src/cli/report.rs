@@ -2,9 +2,10 @@
 //! q24 × trunc, half-even, Phong, paper coefficients, all n), the energy table (paper / exact
 //! / safe) and `glint paper`, into one directory.
 
-use super::sweep::{Bar, STATE_FILE};
+use super::sweep::STATE_FILE;
 use clap::Args;
 use glint::datapath::{N_MAX, N_MIN};
+use glint::progress::Progress;
 use glint::sweep::{self, Shard, Spec};
 use glint::{Error, Result};
 use std::path::PathBuf;
@@ -28,7 +29,7 @@ pub struct ReportArgs {
     /// Exponent range.
     #[arg(long, default_value_t = format!("{N_MIN}..={N_MAX}"))]
     n: String,
-    /// No progress bar.
+    /// No progress (a bar on a terminal, else a line every 10 s).
     #[arg(long)]
     quiet: bool,
     /// Add the hardware columns and cost plots (`glint hw` on iCE40 and ECP5 for every
@@ -59,7 +60,7 @@ pub fn run(a: ReportArgs) -> Result<i32> {
         ..Spec::default()
     };
     let total = sweep::chunk_count(&cfgs, &spec, Shard::ALL)?;
-    let bar = Bar::new(total, a.quiet);
+    let bar = Progress::new("glint report", "chunks", total, a.quiet);
     let state = sweep::run(&cfgs, &spec, Shard::ALL, &|k| bar.inc(k))?;
     bar.finish();
     let mut report = glint::report::build(&state, true)?;

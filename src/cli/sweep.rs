@@ -4,10 +4,9 @@
 use super::flag;
 use clap::Args;
 use glint::datapath::{N_MAX, N_MIN};
+use glint::progress::Progress;
 use glint::sweep::{self, Mode, Shard, Spec, State};
 use glint::{Error, Result};
-use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
-use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -49,7 +48,7 @@ pub struct SweepArgs {
     /// Output directory.
     #[arg(long)]
     out: PathBuf,
-    /// No progress bar.
+    /// No progress (a bar on a terminal, else a line every 10 s).
     #[arg(long)]
     quiet: bool,
     /// Add the hardware columns and cost plots (`glint hw` on iCE40 and ECP5 for every
@@ -59,47 +58,6 @@ pub struct SweepArgs {
     /// Without the hardware columns (the default).
     #[arg(long)]
     no_hw: bool,
-}
-
-/// A progress bar on stderr, shown only when stderr is a terminal, not `quiet`, and the run
-/// has lasted a second.
-pub struct Bar {
-    bar: ProgressBar,
-    start: Instant,
-    enabled: bool,
-    shown: std::sync::atomic::AtomicBool,
-}
-
-impl Bar {
-    pub fn new(total: u64, quiet: bool) -> Bar {
-        let bar = ProgressBar::with_draw_target(Some(total), ProgressDrawTarget::hidden());
-        bar.set_style(
-            ProgressStyle::with_template(
-                "{elapsed_precise} [{bar:40}] {pos}/{len} chunks, eta {eta}",
-            )
-            .expect("template")
-            .progress_chars("=> "),
-        );
-        Bar {
-            bar,
-            start: Instant::now(),
-            enabled: !quiet && std::io::stderr().is_terminal(),
-            shown: false.into(),
-        }
-    }
-
-    pub fn inc(&self, k: u64) {
-        self.bar.inc(k);
-        use std::sync::atomic::Ordering::Relaxed;
-        if self.enabled && !self.shown.load(Relaxed) && self.start.elapsed().as_secs_f64() > 1.0 {
-            self.shown.store(true, Relaxed);
-            self.bar.set_draw_target(ProgressDrawTarget::stderr());
-        }
-    }
-
-    pub fn finish(&self) {
-        self.bar.finish_and_clear();
-    }
 }
 
 /// Write a state, its report and plots into `dir`; `no_hw` skips the hardware columns (else
@@ -144,7 +102,7 @@ pub fn run(a: SweepArgs) -> Result<i32> {
     };
     let cfgs = super::families(&a.config, a.widths.as_deref(), a.rounding.as_deref())?;
     let total = sweep::chunk_count(&cfgs, &spec, shard)?; // builds every config: errors before writing
-    let bar = Bar::new(total, a.quiet);
+    let bar = Progress::new("glint sweep", "chunks", total, a.quiet);
     let state = sweep::run(&cfgs, &spec, shard, &|k| bar.inc(k))?;
     bar.finish();
     // a shard's report is partial: the hardware columns come with `glint merge`
