@@ -28,30 +28,9 @@ fn run_line(dir: &Path, line: &str) -> serde_json::Value {
     serde_json::from_slice(&o.stdout).unwrap()
 }
 
-#[test]
-fn every_replay_line_runs_and_reproduces_its_worst_error() {
-    let d = tmp("replay");
-    // q8-w8-trunc is not a preset (configs/…json), the q8 family's half-even neither; the
-    // --config q8-half-even family is named by presets only for its base.
-    let o = Command::new(env!("CARGO_BIN_EXE_glint"))
-        .args([
-            "sweep",
-            "--config",
-            "q8",
-            "--widths",
-            "8,10",
-            "--rounding",
-            "trunc,half-even",
-            "--n",
-            "16..=96",
-            "--quiet",
-            "--no-hw",
-            "--out",
-        ])
-        .arg(&d)
-        .output()
-        .unwrap();
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+/// Run every replay line of the report in `d` and check it reproduces the worst error it
+/// claims; the number of lines checked.
+fn check_replays(d: &Path) -> usize {
     let r: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(d.join("report.json")).unwrap()).unwrap();
     let md = std::fs::read_to_string(d.join("report.md")).unwrap();
@@ -79,7 +58,7 @@ fn every_replay_line_runs_and_reproduces_its_worst_error() {
                 md.contains(line) || key.starts_with("out"),
                 "{line} not in report.md"
             );
-            let e = run_line(&d, line);
+            let e = run_line(d, line);
             let got = e[value]["value"].as_f64().unwrap() - e["f64"][field].as_f64().unwrap();
             let got_lsb = got * 2f64.powi(frac);
             let claimed = w["err_lsb"].as_f64().unwrap();
@@ -95,7 +74,34 @@ fn every_replay_line_runs_and_reproduces_its_worst_error() {
             checked += 1;
         }
     }
-    assert_eq!(checked, 16);
+    checked
+}
+
+#[test]
+fn every_replay_line_runs_and_reproduces_its_worst_error() {
+    let d = tmp("replay");
+    // q8-w8-trunc is not a preset (configs/…json), the q8 family's half-even neither; the
+    // --config q8-half-even family is named by presets only for its base.
+    let o = Command::new(env!("CARGO_BIN_EXE_glint"))
+        .args([
+            "sweep",
+            "--config",
+            "q8",
+            "--widths",
+            "8,10",
+            "--rounding",
+            "trunc,half-even",
+            "--n",
+            "16..=96",
+            "--quiet",
+            "--no-hw",
+            "--out",
+        ])
+        .arg(&d)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert_eq!(check_replays(&d), 16);
     // non-preset family members have their config beside the report
     assert!(d.join("configs/q8-w8-trunc.json").exists());
 }
@@ -148,4 +154,108 @@ fn qn_presets_replay_and_headline_has_effective_bits_and_recommendation() {
     let md = std::fs::read_to_string(d.join("report.md")).unwrap();
     assert!(md.contains("eff. bits vs cs_16") && md.contains("## Recommendation"));
     assert!(md.contains("hardware columns not asked for (add --hw"));
+}
+
+#[test]
+fn a_varied_family_of_two_bases_replays_and_shows_what_varied() {
+    let d = tmp("vary");
+    let o = Command::new(env!("CARGO_BIN_EXE_glint"))
+        .args([
+            "sweep",
+            "--config",
+            "q8",
+            "--config",
+            "q10-half-even",
+            "--vary",
+            "square[3].frac=8..=9",
+            "--vary",
+            "mul.round=trunc,half-up",
+            "--n",
+            "16..=64",
+            "--quiet",
+            "--out",
+        ])
+        .arg(&d)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let r: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(d.join("report.json")).unwrap()).unwrap();
+    let cfgs = r["configs"].as_array().unwrap();
+    assert_eq!(cfgs.len(), 8);
+    // the product, first axis slowest, each member carrying the values it was given
+    let mut seen = vec![];
+    for c in cfgs {
+        let frac = c["config"]["square"][3]["frac"].as_u64().unwrap();
+        let round = c["config"]["mul"]["round"].as_str().unwrap().to_string();
+        assert_eq!(c["varied"]["square[3].frac"], frac.to_string(), "{c}");
+        assert_eq!(c["varied"]["mul.round"], round.as_str(), "{c}");
+        let name = c["name"].as_str().unwrap();
+        assert!(
+            name.ends_with(&format!("-square3.frac={frac}-mul.round={round}")),
+            "{name}"
+        );
+        assert!(d.join(format!("configs/{name}.json")).exists(), "{name}");
+        seen.push((c["config"]["input"]["frac"].as_u64().unwrap(), frac, round));
+    }
+    let expected: Vec<(u64, u64, String)> = [8, 10]
+        .iter()
+        .flat_map(|&w| {
+            [8, 9]
+                .into_iter()
+                .flat_map(move |f| ["trunc", "half-up"].map(|r| (w, f, r.to_string())))
+        })
+        .collect();
+    assert_eq!(seen, expected);
+    let keys: Vec<&str> = r["varied_keys"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|k| k["key"].as_str().unwrap())
+        .collect();
+    // the bases differ in width and in the squarings' and coefficient's rounding too
+    assert_eq!(
+        keys,
+        [
+            "input.frac",
+            "mul.round",
+            "square[0].round",
+            "square[3].frac"
+        ]
+    );
+    let md = std::fs::read_to_string(d.join("report.md")).unwrap();
+    assert!(md.contains("| varied |"), "no varied column");
+    assert!(
+        md.contains("| mul.round=half-up, square[0].round=trunc, square[3].frac=9 |"),
+        "{md}"
+    );
+    assert_eq!(check_replays(&d), 32);
+}
+
+#[test]
+fn bad_vary_is_one_line_naming_the_key_and_what_is_allowed() {
+    for (arg, says) in [
+        ("sqare[3].frac=12", "'sqare' is not a key of the config (its keys: coef, coef_mul, input, model, mul, name, square)"),
+        ("square[4].frac=12", "'square' has 4 entries: the index is 0..=3"),
+        ("square[3].frac=16..=12", "not a range of whole numbers A..=B or A..B with A ≤ B"),
+        ("square[3].frac=12,12", "12 is given twice"),
+        ("square[3].frac", "expected KEY=VALUES"),
+        ("square[3].frac=49", "square[3].frac: fraction width 49 is out of range (allowed 4..=48)"),
+        ("mul.round=trunc,nearest", "mul.round: unknown variant `nearest`, expected one of"),
+        ("mul.frac.bits=3", "'mul.frac' is not an object"),
+        ("square[3].bits=3", "square[3].bits: unknown field `bits`, expected one of `frac`"),
+        ("input.frac=4..=5000", "4997 values (a family has at most 4096 configs)"),
+    ] {
+        let d = tmp("badvary");
+        let o = Command::new(env!("CARGO_BIN_EXE_glint"))
+            .args(["sweep", "--config", "q16", "--vary", arg, "--quiet", "--out"])
+            .arg(&d)
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{arg}: {err}");
+        assert_eq!(err.lines().count(), 1, "{arg}: {err}");
+        assert!(err.contains(says), "{arg}: {err}");
+        assert!(!d.exists(), "{arg}: an output was written");
+    }
 }

@@ -125,15 +125,17 @@ pub(crate) fn family(
     widths: Option<&str>,
     rounding: Option<&str>,
 ) -> glint::Result<Vec<glint::datapath::Config>> {
-    families(&[config.to_string()], widths, rounding)
+    families(&[config.to_string()], widths, rounding, &[])
 }
 
 /// The family of several `--config` bases, each expanded over `--widths` and `--rounding`
-/// ([`glint::sweep::expand_bases`]: names must differ), errors naming the flag.
+/// ([`glint::sweep::expand_bases`]: names must differ), then over every `--vary` axis
+/// ([`glint::sweep::vary`]), errors naming the flag.
 pub(crate) fn families(
     configs: &[String],
     widths: Option<&str>,
     rounding: Option<&str>,
+    vary: &[String],
 ) -> glint::Result<Vec<glint::datapath::Config>> {
     use glint::sweep;
     let bases = configs
@@ -148,7 +150,17 @@ pub(crate) fn families(
         .map(sweep::parse_roundings)
         .transpose()
         .map_err(flag("--rounding"))?;
-    sweep::expand_bases(&bases, widths.as_deref(), rounds.as_deref()).map_err(flag("--config"))
+    let axes = vary
+        .iter()
+        .map(|v| sweep::Vary::parse(v))
+        .collect::<glint::Result<Vec<_>>>()
+        .map_err(flag("--vary"))?;
+    let family = sweep::expand_bases(&bases, widths.as_deref(), rounds.as_deref())
+        .map_err(flag("--config"))?;
+    if axes.is_empty() {
+        return Ok(family);
+    }
+    sweep::vary(&family, &axes).map_err(flag("--vary"))
 }
 
 pub(crate) fn flag(name: &'static str) -> impl Fn(glint::Error) -> glint::Error {

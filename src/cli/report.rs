@@ -26,6 +26,10 @@ pub struct ReportArgs {
     /// Rounding modes of the family (every rounding stage): e.g. trunc,half-even.
     #[arg(long)]
     rounding: Option<String>,
+    /// Vary one config key over a range or list, e.g. 'square[3].frac=12..=16' or
+    /// mul.round=trunc,half-even (repeat: the Cartesian product).
+    #[arg(long)]
+    vary: Vec<String>,
     /// Exponent range.
     #[arg(long, default_value_t = format!("{N_MIN}..={N_MAX}"))]
     n: String,
@@ -44,16 +48,17 @@ pub struct ReportArgs {
 pub fn run(a: ReportArgs) -> Result<i32> {
     let t = Instant::now();
     let (n_lo, n_hi) = sweep::parse_n_range(&a.n).map_err(super::flag("--n"))?;
-    let cfgs = if a.config.is_empty() && a.widths.is_none() && a.rounding.is_none() {
-        glint::report::default_family()
-    } else {
-        let bases = if a.config.is_empty() {
-            vec!["q16".to_string()]
+    let cfgs =
+        if a.config.is_empty() && a.widths.is_none() && a.rounding.is_none() && a.vary.is_empty() {
+            glint::report::default_family()
         } else {
-            a.config.clone()
+            let bases = if a.config.is_empty() {
+                vec!["q16".to_string()]
+            } else {
+                a.config.clone()
+            };
+            super::families(&bases, a.widths.as_deref(), a.rounding.as_deref(), &a.vary)?
         };
-        super::families(&bases, a.widths.as_deref(), a.rounding.as_deref())?
-    };
     let spec = Spec {
         n_lo,
         n_hi,

@@ -25,6 +25,10 @@ pub struct SweepArgs {
     /// Rounding modes of the family (every rounding stage): e.g. trunc,half-even.
     #[arg(long)]
     rounding: Option<String>,
+    /// Vary one config key over a range or list, e.g. 'square[3].frac=12..=16' or
+    /// mul.round=trunc,half-even (repeat: the Cartesian product).
+    #[arg(long)]
+    vary: Vec<String>,
     /// Exponent range (default: every n).
     #[arg(long, default_value_t = format!("{N_MIN}..={N_MAX}"))]
     n: String,
@@ -100,7 +104,12 @@ pub fn run(a: SweepArgs) -> Result<i32> {
         mode,
         ..Spec::default()
     };
-    let cfgs = super::families(&a.config, a.widths.as_deref(), a.rounding.as_deref())?;
+    let cfgs = super::families(
+        &a.config,
+        a.widths.as_deref(),
+        a.rounding.as_deref(),
+        &a.vary,
+    )?;
     let total = sweep::chunk_count(&cfgs, &spec, shard)?; // builds every config: errors before writing
     let bar = Progress::new("glint sweep", "chunks", total, a.quiet);
     let state = sweep::run(&cfgs, &spec, shard, &|k| bar.inc(k))?;

@@ -46,17 +46,36 @@ impl Report {
             "glint {}, n = {}..={}.\n",
             self.glint_version, self.n_range[0], self.n_range[1]
         );
-        let _ = writeln!(s, "| config | width | rounding | samples | max err (lobe LSB) | eff. bits vs cs_16 | eff. bits vs cos^n | faithful | bound (bound/max) | output max LSB | max albedo | iCE40 LUT4 | iCE40 Fmax MHz | iCE40 latency ns | ECP5 DSP+LUT | sim ns/sample |");
+        let varied: Vec<&str> = self
+            .varied_keys
+            .iter()
+            .filter(|k| !k.in_width_or_rounding)
+            .map(|k| k.key.as_str())
+            .collect();
+        let _ = write!(s, "| config | width | rounding |");
+        if !varied.is_empty() {
+            let _ = write!(s, " varied |");
+        }
+        let _ = writeln!(s, " samples | max err (lobe LSB) | eff. bits vs cs_16 | eff. bits vs cos^n | faithful | bound (bound/max) | output max LSB | max albedo | iCE40 LUT4 | iCE40 Fmax MHz | iCE40 latency ns | ECP5 DSP+LUT | sim ns/sample |");
         let _ = writeln!(
             s,
-            "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"
+            "|---|---|---|{}---|---|---|---|---|---|---|---|---|---|---|---|---|",
+            if varied.is_empty() { "" } else { "---|" }
         );
         for c in &self.configs {
-            let _ = writeln!(s, "{}", summary_row(c));
+            let v: Vec<String> = varied
+                .iter()
+                .map(|k| format!("{k}={}", c.varied.get(*k).map_or("-", |v| v.as_str())))
+                .collect();
+            let _ = writeln!(
+                s,
+                "{}",
+                summary_row(c, (!varied.is_empty()).then(|| v.join(", ")))
+            );
         }
         let _ = writeln!(
             s,
-            "\n- **samples**: inputs evaluated; `(all)` every x code × every n, `(sampled)†` stratified \
+            "\n{}- **samples**: inputs evaluated; `(all)` every x code × every n, `(sampled)†` stratified \
              sampling plus the hard cases.\n\
              - **max err (lobe LSB)**: max |lobe − cs_16| (the lobe is sq4, before the coefficient), \
              absolute and in LSBs of the lobe.\n\
@@ -75,7 +94,8 @@ impl Report {
              LUT4 count, post-route Fmax, pipeline latency in ns at Fmax.\n\
              - **ECP5 DSP+LUT**: `glint hw` on an ECP5 25K: hard multipliers + LUT4 (`d+l`).\n\
              - **sim ns/sample**: single-thread cost of glint's own simulation (`Kernel::eval`), \
-             not a hardware figure.\n"
+             not a hardware figure.\n",
+            self.varied_note()
         );
         if self.configs.iter().any(|c| c.estimated) {
             let _ = writeln!(
@@ -101,6 +121,29 @@ impl Report {
                 let _ = writeln!(s, "- {}", r.sentence);
             }
         }
+    }
+
+    /// The line of the column notes about the varied column (empty without one).
+    fn varied_note(&self) -> String {
+        let keys: Vec<String> = self
+            .varied_keys
+            .iter()
+            .filter(|k| !k.in_width_or_rounding)
+            .map(|k| {
+                if k.alike.is_empty() {
+                    format!("`{}`", k.key)
+                } else {
+                    format!("`{}` (with {})", k.key, k.alike.join(", "))
+                }
+            })
+            .collect();
+        if keys.is_empty() {
+            return String::new();
+        }
+        format!(
+            "- **varied**: the config keys in which the family's configs differ beyond width and rounding: {}; rows in the family's order (the first `--vary` axis slowest).\n",
+            keys.join("; ")
+        )
     }
 
     /// The lobe against cos^n, with the replay of the worst input.
@@ -246,14 +289,15 @@ fn opt<T: std::fmt::Display>(v: Option<T>) -> String {
 }
 
 /// A row of the headline table.
-fn summary_row(c: &ConfigReport) -> String {
+fn summary_row(c: &ConfigReport, varied: Option<String>) -> String {
     let dag = if c.estimated { "†" } else { "" };
     let h = c.hw.clone().unwrap_or_default();
     format!(
-        "| {} | {} | {} | {}{} | {}{dag} ({:.3}) | {:.2}{dag} | {:.2}{dag} | {:.2}%{dag} | {} ({:.2}{}{}) | {:.3}{dag} | {} | {} | {} | {} | {} | {:.2} |",
+        "| {} | {} | {} |{} {}{} | {}{dag} ({:.3}) | {:.2}{dag} | {:.2}{dag} | {:.2}%{dag} | {} ({:.2}{}{}) | {:.3}{dag} | {} | {} | {} | {} | {} | {:.2} |",
         c.name,
         c.width,
         c.rounding,
+        varied.map_or(String::new(), |v| format!(" {v} |")),
         c.samples,
         if c.exhaustive { " (all)" } else { " (sampled)†" },
         fmt_e(c.vs_cs16.max_abs),

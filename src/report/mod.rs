@@ -23,6 +23,7 @@ use crate::kernel::Kernel;
 use crate::reference::Model;
 use crate::sweep::{Mode, State, Stats};
 use serde::Serialize;
+use std::collections::BTreeMap;
 use std::path::Path;
 use std::time::Instant;
 
@@ -218,6 +219,105 @@ pub struct ConfigReport {
     pub albedo: Vec<f64>,
     /// Per-stage error attribution at the worst n.
     pub attribution: Option<AttributionReport>,
+    /// This config's value of every key in which the family's configs differ
+    /// ([`Report::varied_keys`], by their first key).
+    pub varied: BTreeMap<String, String>,
+}
+
+/// A config key in which the family's configs differ (with the keys that always take the same
+/// values: a width family varies every stage's `frac` together).
+#[derive(Debug, Clone, Serialize, PartialEq)]
+pub struct VariedKey {
+    /// The key path, as `--vary` takes it (`square[3].frac`).
+    pub key: String,
+    /// The other keys that always take the same values.
+    pub alike: Vec<String>,
+    /// The width or rounding column shows it already (every stage's fraction bits or
+    /// rounding).
+    pub in_width_or_rounding: bool,
+}
+
+/// Every leaf of a config's JSON, as (key path, value text), `name` left out.
+fn leaves(v: &serde_json::Value, at: &str, out: &mut Vec<(String, String)>) {
+    use serde_json::Value;
+    match v {
+        Value::Object(m) => {
+            for (k, x) in m {
+                if !(at.is_empty() && k == "name") {
+                    let p = if at.is_empty() {
+                        k.clone()
+                    } else {
+                        format!("{at}.{k}")
+                    };
+                    leaves(x, &p, out);
+                }
+            }
+        }
+        Value::Array(a) => {
+            for (i, x) in a.iter().enumerate() {
+                leaves(x, &format!("{at}[{i}]"), out);
+            }
+        }
+        v => out.push((at.to_string(), crate::sweep::value_text(v))),
+    }
+}
+
+/// The keys in which `rows` (configs with their width and rounding labels) differ, grouped by
+/// identical values, a group named by its key nearest the input (input, mul, square, nl,
+/// coef_mul); and each config's values of them.
+fn varied_keys(rows: &[(&Config, u32, &str)]) -> (Vec<VariedKey>, Vec<BTreeMap<String, String>>) {
+    let per: Vec<BTreeMap<String, String>> = rows
+        .iter()
+        .map(|(c, _, _)| {
+            let mut v = vec![];
+            leaves(&serde_json::to_value(c).expect("serializable"), "", &mut v);
+            v.into_iter().collect()
+        })
+        .collect();
+    let mut keys: Vec<&String> = per.iter().flat_map(|m| m.keys()).collect();
+    keys.sort();
+    keys.dedup();
+    let column = |k: &str| -> Vec<String> {
+        per.iter()
+            .map(|m| m.get(k).cloned().unwrap_or_else(|| "-".into()))
+            .collect()
+    };
+    let rank = |k: &str| {
+        ["input", "mul", "square", "nl", "coef_mul"]
+            .iter()
+            .position(|p| k.starts_with(p))
+            .unwrap_or(5)
+    };
+    let mut groups: Vec<(Vec<String>, Vec<String>)> = vec![];
+    for k in keys {
+        let col = column(k);
+        if col.iter().all(|v| *v == col[0]) {
+            continue;
+        }
+        match groups.iter_mut().find(|g| g.0 == col) {
+            Some(g) => g.1.push(k.clone()),
+            None => groups.push((col, vec![k.clone()])),
+        }
+    }
+    let widths: Vec<String> = rows.iter().map(|r| r.1.to_string()).collect();
+    let rounds: Vec<String> = rows.iter().map(|r| r.2.to_string()).collect();
+    groups.sort_by_key(|g| g.1.iter().map(|k| rank(k)).min());
+    let mut out_keys = vec![];
+    let mut values = vec![BTreeMap::new(); rows.len()];
+    for (col, mut ks) in groups {
+        ks.sort_by_key(|k| rank(k));
+        let key = ks.remove(0);
+        for (i, v) in col.iter().enumerate() {
+            values[i].insert(key.clone(), v.clone());
+        }
+        out_keys.push(VariedKey {
+            in_width_or_rounding: (col == widths && key == "input.frac")
+                || (col == rounds && key == "mul.round"),
+            key,
+            alike: ks,
+        });
+    }
+    (out_keys, values)
 }
 
 /// One row of the energy table: a width/rounding/model with three coefficient sources.
@@ -246,6 +346,8 @@ pub struct Report {
     pub n_range: [u32; 2],
     /// One entry per config of the family.
     pub configs: Vec<ConfigReport>,
+    /// The keys in which the family's configs differ (each config's values in its `varied`).
+    pub varied_keys: Vec<VariedKey>,
     /// Paper, exact and safe coefficients side by side (only `glint report` fills it).
     pub energy: Vec<EnergyRow>,
     /// Why hardware columns are empty (tools missing, `--no-hw`), with the install commands.
@@ -378,12 +480,22 @@ pub fn build(state: &State, timing: bool) -> crate::Result<Report> {
             },
             albedo: if has_coef { albedo } else { vec![] },
             attribution: worst.and_then(|w| attribution::attribution(&p, w.n as u32, w.x)),
+            varied: BTreeMap::new(),
         });
+    }
+    let rows: Vec<(&Config, u32, &str)> = configs
+        .iter()
+        .map(|c| (&c.config, c.width, c.rounding.as_str()))
+        .collect();
+    let (varied, values) = varied_keys(&rows);
+    for (c, v) in configs.iter_mut().zip(values) {
+        c.varied = v;
     }
     let mut r = Report {
         glint_version: env!("CARGO_PKG_VERSION").into(),
         n_range: [state.spec.n_lo, state.spec.n_hi],
         configs,
+        varied_keys: varied,
         energy: vec![],
         hw_notes: vec![],
         recommendations: vec![],

@@ -80,7 +80,7 @@ mod spec;
 mod state;
 mod stats;
 
-pub use family::{expand, expand_bases};
+pub use family::{expand, expand_bases, value_text, vary, Vary, MAX_FAMILY};
 pub use parse::{parse_n_range, parse_roundings, parse_widths};
 pub use plan::{BLOCK, EXACT_ENERGY_LIMIT, N_GROUP};
 pub use refs::{cos_n_at, CosPow};

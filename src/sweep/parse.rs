@@ -10,7 +10,7 @@ const WIDTHS: std::ops::RangeInclusive<u32> = MIN_FRAC..=MAX_FRAC;
 /// A range `A..=B` or `A..B` as its inclusive bounds `(A, B)` or `(A, B − 1)`; `None` when
 /// `s` has no `..`, `Some(Err(()))` when a bound is not a number. `A..0` gives `(A, 0)`,
 /// which callers reject (empty for A > 0, out of range for A = 0).
-fn parse_range(s: &str) -> Option<std::result::Result<(u32, u32), ()>> {
+pub(super) fn parse_range(s: &str) -> Option<std::result::Result<(u32, u32), ()>> {
     let (a, b) = s.split_once("..")?;
     let (incl, b) = match b.strip_prefix('=') {
         Some(b) => (true, b),
