@@ -223,6 +223,8 @@ fn report_html_is_self_contained_and_renders_every_plot_cleanly() {
         "Reproduction of the paper",
         "minimax of |res(n)|",
         "q10-half-even",
+        // the error plot's caption says why its x range starts where it does
+        "to 1 because below that both the lobe",
     ] {
         assert!(html.contains(s), "report.html lacks {s}");
     }

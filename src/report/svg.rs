@@ -39,6 +39,32 @@ impl Series {
     }
 }
 
+/// A round step for about `target` intervals over `span`: 1, 2 or 5 × 10^k.
+fn nice_step(span: f64, target: f64) -> f64 {
+    let raw = (span / target).max(1e-300);
+    let mag = 10f64.powf(raw.log10().floor());
+    let norm = raw / mag;
+    let m = [1.0, 2.0, 5.0, 10.0]
+        .into_iter()
+        .find(|&m| m >= norm - 1e-9)
+        .unwrap_or(10.0);
+    m * mag
+}
+
+/// The multiples of `step` in [lo, hi].
+fn ticks_in(lo: f64, hi: f64, step: f64) -> Vec<f64> {
+    let first = (lo / step - 1e-9).ceil() as i64;
+    let last = (hi / step + 1e-9).floor() as i64;
+    (first..=last).map(|k| k as f64 * step).collect()
+}
+
+/// A tick label: as many decimals as the step needs, a typographic minus.
+fn tick_label(v: f64, step: f64) -> String {
+    let dec = (-step.log10().floor()).max(0.0) as usize;
+    let s = format!("{:.*}", dec, if v.abs() < step * 1e-6 { 0.0 } else { v });
+    s.replace('-', "−")
+}
+
 /// A point a chart can place: finite, and positive on a log axis.
 fn plottable(p: &(f64, f64), log_y: bool) -> bool {
     p.0.is_finite() && p.1.is_finite() && (!log_y || p.1 > 0.0)
@@ -82,6 +108,11 @@ impl Frame {
         if log_y {
             f.y0 = f.y0.floor();
             f.y1 = f.y1.ceil();
+        } else if f.y1 > f.y0 {
+            // whole steps at both ends, so the ticks are round values and the frame ends on one
+            let step = nice_step(f.y1 - f.y0, 5.0);
+            f.y0 = (f.y0 / step - 1e-9).floor() * step;
+            f.y1 = (f.y1 / step + 1e-9).ceil() * step;
         }
         if f.x1 - f.x0 < 1e-300 {
             f.x1 = f.x0 + 1.0;
@@ -109,20 +140,22 @@ impl Frame {
         H - B - (self.ty(y) - self.y0) / (self.y1 - self.y0) * (H - T - B)
     }
 
-    /// The y grid lines and labels (decades on a log axis, else six even steps).
+    /// The y grid lines and labels (decades on a log axis, else round steps) and, on a linear
+    /// axis that spans 0, the zero line.
     fn write_y_ticks(&self, s: &mut String) {
         let (y0, y1) = (self.y0, self.y1);
+        let step = nice_step(y1 - y0, 5.0);
         let yt: Vec<f64> = if self.log_y {
             (y0 as i32..=y1 as i32).map(|e| e as f64).collect()
         } else {
-            (0..=5).map(|i| y0 + (y1 - y0) * i as f64 / 5.0).collect()
+            ticks_in(y0, y1, step)
         };
         for t in yt {
             let y = H - B - (t - y0) / (y1 - y0) * (H - T - B);
             let label = if self.log_y {
                 format!("1e{}", t as i32)
             } else {
-                format!("{t:.3}")
+                tick_label(t, step)
             };
             let _ = writeln!(
                 s,
@@ -132,16 +165,26 @@ impl Frame {
                 y + 4.0
             );
         }
+        if !self.log_y && y0 <= 0.0 && 0.0 <= y1 {
+            let y = self.py(0.0);
+            let _ = writeln!(
+                s,
+                r##"<line class="zero" x1="{L}" x2="{}" y1="{y:.1}" y2="{y:.1}" stroke="#444" stroke-width="1.2"/>"##,
+                W - R
+            );
+        }
     }
 
-    /// The x grid lines and labels (the explicit ticks, else six even steps).
+    /// The x grid lines and labels (the explicit ticks, else round steps inside the range).
     fn write_x_ticks(&self, s: &mut String) {
         let (x0, x1) = (self.x0, self.x1);
+        let step = nice_step(x1 - x0, 6.0);
         let ticks: Vec<f64> = if self.x_ticks.is_empty() {
-            (0..=5).map(|i| x0 + (x1 - x0) * i as f64 / 5.0).collect()
+            ticks_in(x0, x1, step)
         } else {
             self.x_ticks.clone()
         };
+        let explicit = !self.x_ticks.is_empty();
         for t in ticks {
             let x = self.px(t);
             let _ = writeln!(
@@ -149,10 +192,10 @@ impl Frame {
                 r##"<line x1="{x:.1}" x2="{x:.1}" y1="{T}" y2="{}" stroke="#eee"/><text x="{x:.1}" y="{}" text-anchor="middle">{}</text>"##,
                 H - B,
                 H - B + 16.0,
-                if (x1 - x0).abs() >= 10.0 {
-                    format!("{t:.0}")
+                if explicit {
+                    format!("{t}")
                 } else {
-                    format!("{t:.3}")
+                    tick_label(t, step)
                 }
             );
         }
@@ -377,7 +420,11 @@ fn error_over_x_plot(r: &Report) -> Option<(String, String)> {
     };
     let n = w.n as u32;
     let one = 1u64 << p.f_in;
-    let lo = p.first_lit(n).saturating_sub(1);
+    // below `lo` both the lobe (0 below its first non-zero code) and cs_16 (0 for
+    // x ≤ 1 − 16/n) are 0: the error is exactly 0 there
+    let first = p.first_lit(n);
+    let edge = ((1.0 - 16.0 / n as f64) * one as f64).floor() as u64;
+    let lo = first.saturating_sub(1).min(edge);
     let step = ((one - lo) / 2048).max(1);
     let xs: Vec<u64> = (lo..=one).step_by(step as usize).collect();
     let k = Kernel::new(&p);
@@ -401,8 +448,14 @@ fn error_over_x_plot(r: &Report) -> Option<(String, String)> {
         })
         .collect();
     let caption = format!(
-        "lobe error over x at the worst n of the worst config ({}, n = {n})",
-        c.name
+        "lobe error over x at the worst n of the worst config ({}, n = {n}); x runs from \
+         {:.6} (code {lo:#x}) to 1 because below that both the lobe (0 below its first \
+         non-zero code {first:#x}, x = {:.6}) and cs_16 (0 for x ≤ 1 − 16/n = {:.6}) are 0, so \
+         the error is exactly 0 there",
+        c.name,
+        lo as f64 / one as f64,
+        first as f64 / one as f64,
+        1.0 - 16.0 / n as f64
     );
     Some((
         caption,
@@ -514,4 +567,68 @@ fn hw_plots(r: &Report) -> Vec<Plot> {
         }
     }
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The y tick labels (right-aligned texts) of a chart.
+    fn y_labels(svg: &str) -> Vec<f64> {
+        svg.split(r#"text-anchor="end">"#)
+            .skip(1)
+            .map(|t| t[..t.find('<').unwrap()].replace('−', "-").parse().unwrap())
+            .collect()
+    }
+
+    #[test]
+    fn linear_ticks_are_round_and_zero_has_a_line() {
+        // an error curve from −0.903 to 12.007 over x in [0.9375, 1]
+        let pts: Vec<(f64, f64)> = (0..=64)
+            .map(|i| {
+                let x = 0.9375 + i as f64 / 1024.0;
+                (x, -0.903 + 12.91 * (i as f64 / 64.0).powi(3))
+            })
+            .collect();
+        let svg = chart("t", "x", "y", false, &[Series::new("e", pts, true)]);
+        let ys = y_labels(&svg);
+        assert!(ys.len() >= 4, "{ys:?}");
+        let step = ys[1] - ys[0];
+        assert!(
+            [1.0, 2.0, 5.0].iter().any(|m| (step - m).abs() < 1e-9),
+            "{ys:?}"
+        );
+        for y in &ys {
+            assert!((y / step - (y / step).round()).abs() < 1e-9, "{ys:?}");
+        }
+        assert!(ys[0] <= -0.903 && *ys.last().unwrap() >= 12.007, "{ys:?}");
+        assert!(ys.contains(&0.0), "{ys:?}");
+        assert!(svg.contains(r#"class="zero""#));
+        // x labels: multiples of a round step, none like 0.949
+        let xs: Vec<f64> = svg
+            .split(r#"text-anchor="middle">"#)
+            .skip(1)
+            .filter_map(|t| t[..t.find('<').unwrap()].parse().ok())
+            .collect();
+        assert!(xs.len() >= 3, "{xs:?}");
+        let xstep = xs[1] - xs[0];
+        let k = xstep / 10f64.powf(xstep.log10().floor());
+        assert!(
+            [1.0, 2.0, 5.0].iter().any(|m| (k - m).abs() < 1e-6),
+            "{xs:?}"
+        );
+        assert!(xs.iter().all(|x| (0.9375..=1.0).contains(x)), "{xs:?}");
+    }
+
+    #[test]
+    fn no_zero_line_when_zero_is_outside_or_on_a_log_axis() {
+        let pts = vec![(1.0, 3.0), (2.0, 7.0)];
+        assert!(
+            !chart("t", "x", "y", false, &[Series::new("e", pts.clone(), true)])
+                .contains("class=\"zero\"")
+        );
+        assert!(
+            !chart("t", "x", "y", true, &[Series::new("e", pts, true)]).contains("class=\"zero\"")
+        );
+    }
 }
