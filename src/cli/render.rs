@@ -4,7 +4,7 @@
 use clap::Args;
 use glint::datapath::Config;
 use glint::progress::Progress;
-use glint::scene::{outputs, render, Scene};
+use glint::scene::{outputs_scaled, render, ErrorScale, Scene};
 use glint::Result;
 use std::path::PathBuf;
 use std::time::Instant;
@@ -19,6 +19,10 @@ pub struct RenderArgs {
     /// A preset or config file that replaces every material's config.
     #[arg(long)]
     config: Option<String>,
+    /// error.png's colour scale: auto (log where the linear map would be mostly black: more
+    /// than half the pixels with an error below 1/16 of the max), linear or log (4 decades).
+    #[arg(long, default_value = "auto")]
+    error_scale: String,
     /// No progress (a bar on a terminal, else a line every 10 s) and no summary line.
     #[arg(long)]
     quiet: bool,
@@ -27,6 +31,7 @@ pub struct RenderArgs {
 pub fn run(a: RenderArgs) -> Result<i32> {
     // Everything that can be wrong with the input is found before anything is written.
     let ov = a.config.as_deref().map(Config::load).transpose()?;
+    let error_scale = ErrorScale::parse(&a.error_scale).map_err(super::flag("--error-scale"))?;
     let scene = Scene::load(&a.scene, ov.as_ref())?;
     let rows = scene.file.camera.height as u64;
     let bar = Progress::new("glint render", "rows", rows, a.quiet);
@@ -34,11 +39,12 @@ pub fn run(a: RenderArgs) -> Result<i32> {
     let r = render(&scene, &|n| bar.inc(n))?;
     let secs = start.elapsed().as_secs_f64();
     bar.finish();
-    let o = outputs(
+    let o = outputs_scaled(
         &r,
         scene.file.exposure,
         &a.scene.display().to_string(),
         secs,
+        error_scale,
     );
     o.write(&a.out)?;
     if !a.quiet {

@@ -30,7 +30,7 @@ pub use format::{
     config_for, Camera, ConfigSpec, Light, Material, Object, Scene, SceneFile, Vec3, MAX_RESOLUTION,
 };
 pub use output::{
-    error_map, heat, label, outputs, srgb8, tone_map, ChannelError, Comparison, Outputs, Rgb8,
-    Stats,
+    dark_share, error_map, error_map_scaled, heat, label, mostly_black, outputs, outputs_scaled,
+    srgb8, tone_map, ChannelError, Comparison, ErrorScale, Outputs, Rgb8, Stats,
 };
 pub use render::{render, weight_channel, Render};

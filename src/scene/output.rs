@@ -149,9 +149,98 @@ pub fn label(v: f64) -> String {
     }
 }
 
-/// The error heat map: per pixel the largest channel |fixed − cs16| in display units, scaled
-/// so that `max` is white, with a colour bar below labelled 0, max/2 and max.
+/// How error.png maps an error to a colour.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum ErrorScale {
+    /// `log` where the linear map would be mostly black ([`mostly_black`]), else `linear`.
+    Auto,
+    /// 0 black, the max white.
+    Linear,
+    /// [`LOG_DECADES`] decades below the max black, the max white (0 black).
+    Log,
+}
+
+impl ErrorScale {
+    /// `auto`, `linear` or `log`.
+    pub fn parse(s: &str) -> Result<ErrorScale> {
+        match s {
+            "auto" => Ok(ErrorScale::Auto),
+            "linear" => Ok(ErrorScale::Linear),
+            "log" => Ok(ErrorScale::Log),
+            _ => Err(Error::Input(format!(
+                "error scale '{s}': expected auto, linear or log"
+            ))),
+        }
+    }
+}
+
+/// The log scale spans this many decades below the max.
+pub const LOG_DECADES: f64 = 4.0;
+/// On the linear map an error below this fraction of the max is "dark": heat(1/16) is
+/// (22, 0, 35), hard to tell from black.
+pub const DARK_FRACTION: f64 = 1.0 / 16.0;
+/// The linear map is "mostly black" when more than this share of the pixels with a non-zero
+/// error are dark (pixels without error are black on any scale, so they do not count).
+pub const MOSTLY_BLACK_SHARE: f64 = 0.5;
+
+/// Per pixel the largest channel |fixed − cs16| in display units.
+fn pixel_errors(r: &Render, exposure: f64) -> Vec<f64> {
+    r.fixed
+        .iter()
+        .zip(&r.cs16)
+        .map(|(a, b)| (0..3).map(|c| (a[c] - b[c]).abs()).fold(0.0, f64::max) * exposure)
+        .collect()
+}
+
+/// The share of the non-zero `errors` below [`DARK_FRACTION`] · `max` (0 when none is
+/// non-zero).
+pub fn dark_share(errors: &[f64], max: f64) -> f64 {
+    let nonzero = errors.iter().filter(|&&e| e > 0.0).count();
+    if nonzero == 0 || max <= 0.0 {
+        return 0.0;
+    }
+    let dark = errors
+        .iter()
+        .filter(|&&e| e > 0.0 && e < DARK_FRACTION * max)
+        .count();
+    dark as f64 / nonzero as f64
+}
+
+/// The linear map of `errors` would be mostly black: [`dark_share`] > [`MOSTLY_BLACK_SHARE`].
+///
+/// ```
+/// use glint::scene::mostly_black;
+/// // one bright pixel, nine at 1 % of it: mostly black
+/// let mut e = vec![0.01; 9];
+/// e.push(1.0);
+/// assert!(mostly_black(&e, 1.0));
+/// assert!(!mostly_black(&[0.5, 1.0, 0.0, 0.0], 1.0));
+/// ```
+pub fn mostly_black(errors: &[f64], max: f64) -> bool {
+    dark_share(errors, max) > MOSTLY_BLACK_SHARE
+}
+
+/// Where an error falls on the colour ramp, in [0, 1].
+fn scale_t(e: f64, max: f64, log: bool) -> f64 {
+    if max <= 0.0 || e <= 0.0 {
+        0.0
+    } else if log {
+        (1.0 + (e / max).log10() / LOG_DECADES).clamp(0.0, 1.0)
+    } else {
+        e / max
+    }
+}
+
+/// The error heat map on the linear scale (see [`error_map_scaled`]).
 pub fn error_map(r: &Render, exposure: f64, max: f64) -> Rgb8 {
+    error_map_scaled(r, exposure, max, false)
+}
+
+/// The error heat map: per pixel the largest channel |fixed − cs16| in display units, `max`
+/// white; linear (0 black, a colour bar below labelled 0, max/2 and max) or `log` (max·10^-4
+/// and below black, the bar labelled max·10^-4, max·10^-2 and max).
+pub fn error_map_scaled(r: &Render, exposure: f64, max: f64, log: bool) -> Rgb8 {
     let (w, h) = (r.width, r.height);
     let s = if w >= 160 { 2 } else { 1 };
     let bar = 6 * s;
@@ -159,10 +248,8 @@ pub fn error_map(r: &Render, exposure: f64, max: f64) -> Rgb8 {
     let text = 5 * s;
     let extra = gap + bar + gap + text + gap;
     let mut img = Rgb8::new(w, h + extra);
-    for (i, (a, b)) in r.fixed.iter().zip(&r.cs16).enumerate() {
-        let e = (0..3).map(|c| (a[c] - b[c]).abs()).fold(0.0, f64::max) * exposure;
-        let t = if max > 0.0 { e / max } else { 0.0 };
-        img.set(i % w, i / w, heat(t));
+    for (i, e) in pixel_errors(r, exposure).into_iter().enumerate() {
+        img.set(i % w, i / w, heat(scale_t(e, max, log)));
     }
     let white = [255, 255, 255];
     for x in 0..w {
@@ -172,7 +259,12 @@ pub fn error_map(r: &Render, exposure: f64, max: f64) -> Rgb8 {
         }
     }
     let ty = h + gap + bar + gap;
-    let labels = [label(0.0), label(max / 2.0), label(max)];
+    let labels = if log {
+        let lo = 10f64.powf(-LOG_DECADES);
+        [label(max * lo), label(max * lo.sqrt()), label(max)]
+    } else {
+        [label(0.0), label(max / 2.0), label(max)]
+    };
     let widths: Vec<usize> = labels.iter().map(|l| l.len() * 4 * s).collect();
     draw_text(&mut img, 0, ty, &labels[0], s, white);
     draw_text(
@@ -258,6 +350,12 @@ pub struct Stats {
     pub exposure: f64,
     /// The largest |fixed − cs16| over pixels and channels, display units: error.png's scale.
     pub error_scale: f64,
+    /// error.png's colour scale: `linear` or `log` (chosen by `auto` when the linear map would
+    /// be mostly black).
+    pub error_map: ErrorScale,
+    /// The share of the pixels with a non-zero error that the linear map shows dark (below
+    /// 1/16 of the max); above 1/2 is "mostly black".
+    pub error_dark_share: f64,
     /// fixed against f64 cs_16.
     pub fixed_vs_cs16: Comparison,
     /// fixed against f64 exact cos^n.
@@ -288,8 +386,20 @@ pub struct Outputs {
 }
 
 /// Tone-map a render and compute its statistics. `exposure`: the scene's, or `None` for
-/// 1 / the largest channel value of the cs16 image (diffuse + specular).
+/// 1 / the largest channel value of the cs16 image (diffuse + specular). The error map's scale
+/// is [`ErrorScale::Auto`].
 pub fn outputs(r: &Render, exposure: Option<f64>, scene: &str, seconds: f64) -> Outputs {
+    outputs_scaled(r, exposure, scene, seconds, ErrorScale::Auto)
+}
+
+/// [`outputs`] with the error map's scale given.
+pub fn outputs_scaled(
+    r: &Render,
+    exposure: Option<f64>,
+    scene: &str,
+    seconds: f64,
+    error_scale: ErrorScale,
+) -> Outputs {
     let exposure = exposure.unwrap_or_else(|| {
         let m = r
             .diffuse
@@ -307,17 +417,25 @@ pub fn outputs(r: &Render, exposure: Option<f64>, scene: &str, seconds: f64) -> 
     let scale = [fx.r.max, fx.g.max, fx.b.max]
         .into_iter()
         .fold(0.0, f64::max);
+    let dark = dark_share(&pixel_errors(r, exposure), scale);
+    let map = match error_scale {
+        ErrorScale::Auto if dark > MOSTLY_BLACK_SHARE => ErrorScale::Log,
+        ErrorScale::Auto => ErrorScale::Linear,
+        s => s,
+    };
     Outputs {
         reference: tone_map(r.width, r.height, &r.diffuse, &r.reference, exposure),
         cs16: tone_map(r.width, r.height, &r.diffuse, &r.cs16, exposure),
         fixed: tone_map(r.width, r.height, &r.diffuse, &r.fixed, exposure),
-        error: error_map(r, exposure, scale),
+        error: error_map_scaled(r, exposure, scale, map == ErrorScale::Log),
         stats: Stats {
             scene: scene.to_string(),
             width: r.width,
             height: r.height,
             exposure,
             error_scale: scale,
+            error_map: map,
+            error_dark_share: dark,
             fixed_vs_cs16: fx,
             fixed_vs_reference: compare(r, &r.fixed, &r.reference, exposure),
             cs16_vs_reference: compare(r, &r.cs16, &r.reference, exposure),
@@ -351,5 +469,83 @@ impl Outputs {
         let mut js = serde_json::to_string_pretty(&self.stats).expect("serializable");
         js.push('\n');
         write_atomic(dir, "stats.json", js.as_bytes())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A 10×1 render whose fixed image differs from cs16 by `errs` (red channel, exposure 1).
+    fn render_with(errs: &[f64]) -> Render {
+        let z = vec![[0.0; 3]; errs.len()];
+        Render {
+            width: errs.len(),
+            height: 1,
+            diffuse: z.clone(),
+            reference: z.clone(),
+            cs16: z,
+            fixed: errs.iter().map(|&e| [e, 0.0, 0.0]).collect(),
+            materials: vec![],
+        }
+    }
+
+    fn brightness(img: &Rgb8, x: usize) -> u32 {
+        img.data[x * 3..x * 3 + 3].iter().map(|&v| v as u32).sum()
+    }
+
+    #[test]
+    fn mostly_black_is_more_than_half_of_the_errors_below_a_sixteenth() {
+        // 5 of 9 non-zero errors dark (< 1/16 of the max): mostly black; 4 of 9: not
+        let mut e = vec![0.0; 20];
+        e.extend([0.01; 5]);
+        e.extend([0.5; 3]);
+        e.push(1.0);
+        assert!((dark_share(&e, 1.0) - 5.0 / 9.0).abs() < 1e-12);
+        assert!(mostly_black(&e, 1.0));
+        e[20] = 0.07; // now 4 dark of 9
+        assert!(!mostly_black(&e, 1.0));
+        assert!(!mostly_black(&[0.0; 4], 0.0));
+    }
+
+    #[test]
+    fn auto_takes_log_where_the_linear_map_would_be_mostly_black() {
+        let faint = [1e-3, 2e-3, 1e-3, 3e-3, 1e-3, 2e-3, 1e-3, 1e-3, 0.0, 1.0];
+        let r = render_with(&faint);
+        let o = outputs(&r, Some(1.0), "t", 0.0);
+        assert_eq!(o.stats.error_map, ErrorScale::Log);
+        let lin = outputs_scaled(&r, Some(1.0), "t", 0.0, ErrorScale::Linear);
+        assert_eq!(lin.stats.error_map, ErrorScale::Linear);
+        // the faint errors: nearly black on the linear map, visible on the log map
+        assert!(
+            brightness(&lin.error, 0) < 20,
+            "{}",
+            brightness(&lin.error, 0)
+        );
+        assert!(brightness(&o.error, 0) > 100, "{}", brightness(&o.error, 0));
+        // zero stays black and the max white on both
+        for img in [&o.error, &lin.error] {
+            assert_eq!(brightness(img, 8), 0);
+            assert_eq!(brightness(img, 9), 765);
+        }
+        // broad errors: linear
+        let broad = render_with(&[0.3, 0.5, 0.7, 1.0, 0.2, 0.9, 0.4, 0.6, 0.8, 0.0]);
+        assert_eq!(
+            outputs(&broad, Some(1.0), "t", 0.0).stats.error_map,
+            ErrorScale::Linear
+        );
+    }
+
+    #[test]
+    fn log_ramp_spans_four_decades() {
+        assert_eq!(scale_t(1.0, 1.0, true), 1.0);
+        assert!((scale_t(1e-2, 1.0, true) - 0.5).abs() < 1e-12);
+        assert_eq!(scale_t(1e-4, 1.0, true), 0.0);
+        assert_eq!(scale_t(1e-6, 1.0, true), 0.0);
+        assert_eq!(scale_t(0.0, 1.0, true), 0.0);
+        assert!(ErrorScale::parse("logarithmic")
+            .unwrap_err()
+            .to_string()
+            .contains("auto, linear or log"));
     }
 }
