@@ -10,6 +10,18 @@ fn tmp(name: &str) -> PathBuf {
     d
 }
 
+/// `glint sweep ARGS --out d`, which must succeed.
+fn sweep(d: &Path, args: &[&str]) {
+    let o = Command::new(env!("CARGO_BIN_EXE_glint"))
+        .arg("sweep")
+        .args(args)
+        .arg("--out")
+        .arg(d)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+}
+
 /// Run a printed `glint …` command line in `dir`: its JSON output (`--json` appended).
 fn run_line(dir: &Path, line: &str) -> serde_json::Value {
     let mut words = line.split_whitespace();
@@ -82,9 +94,9 @@ fn every_replay_line_runs_and_reproduces_its_worst_error() {
     let d = tmp("replay");
     // q8-w8-trunc is not a preset (configs/…json), the q8 family's half-even neither; the
     // --config q8-half-even family is named by presets only for its base.
-    let o = Command::new(env!("CARGO_BIN_EXE_glint"))
-        .args([
-            "sweep",
+    sweep(
+        &d,
+        &[
             "--config",
             "q8",
             "--widths",
@@ -95,12 +107,8 @@ fn every_replay_line_runs_and_reproduces_its_worst_error() {
             "16..=96",
             "--quiet",
             "--no-hw",
-            "--out",
-        ])
-        .arg(&d)
-        .output()
-        .unwrap();
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        ],
+    );
     assert_eq!(check_replays(&d), 16);
     // non-preset family members have their config beside the report
     assert!(d.join("configs/q8-w8-trunc.json").exists());
@@ -109,21 +117,17 @@ fn every_replay_line_runs_and_reproduces_its_worst_error() {
 #[test]
 fn qn_presets_replay_and_headline_has_effective_bits_and_recommendation() {
     let d = tmp("presets");
-    let o = Command::new(env!("CARGO_BIN_EXE_glint"))
-        .args([
-            "sweep",
+    sweep(
+        &d,
+        &[
             "--config",
             "q10-half-even",
             "--n",
             "16..=64",
             "--quiet",
             "--no-hw",
-            "--out",
-        ])
-        .arg(&d)
-        .output()
-        .unwrap();
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        ],
+    );
     let r: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(d.join("report.json")).unwrap()).unwrap();
     let c = &r["configs"][0];
@@ -159,9 +163,9 @@ fn qn_presets_replay_and_headline_has_effective_bits_and_recommendation() {
 #[test]
 fn a_varied_family_of_two_bases_replays_and_shows_what_varied() {
     let d = tmp("vary");
-    let o = Command::new(env!("CARGO_BIN_EXE_glint"))
-        .args([
-            "sweep",
+    sweep(
+        &d,
+        &[
             "--config",
             "q8",
             "--config",
@@ -173,12 +177,8 @@ fn a_varied_family_of_two_bases_replays_and_shows_what_varied() {
             "--n",
             "16..=64",
             "--quiet",
-            "--out",
-        ])
-        .arg(&d)
-        .output()
-        .unwrap();
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        ],
+    );
     let r: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(d.join("report.json")).unwrap()).unwrap();
     let cfgs = r["configs"].as_array().unwrap();

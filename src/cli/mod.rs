@@ -118,8 +118,53 @@ fn stdout_failed(e: std::io::Error) -> ! {
 
 /// Run the command line; returns the exit status.
 /// A library error about one input, prefixed with the command-line flag that gave it.
-/// The family of `--config` with `--widths` and `--rounding` (as `glint sweep` and `glint hw`
-/// take them), errors naming the flag.
+/// A family's flags, as `glint sweep` and `glint report` take them.
+#[derive(clap::Args)]
+pub(crate) struct FamilyArgs {
+    /// A preset (q8, q12, q16, q24, qN, qN-ROUNDING) or the path of a JSON config: a base of
+    /// the family (repeat for several bases; `glint sweep`: q16 when none is given, `glint
+    /// report`: its default family when no family flag is given).
+    #[arg(long)]
+    config: Vec<String>,
+    /// Uniform widths of the family (every stage's fraction bits): 8..=24, 8..24 or 8,12,16.
+    #[arg(long)]
+    widths: Option<String>,
+    /// Rounding modes of the family (every rounding stage): e.g. trunc,half-even.
+    #[arg(long)]
+    rounding: Option<String>,
+    /// Vary one config key over a range or list, e.g. 'square[3].frac=12..=16' or
+    /// mul.round=trunc,half-even (repeat: the Cartesian product).
+    #[arg(long)]
+    vary: Vec<String>,
+}
+
+impl FamilyArgs {
+    /// No family flag was given.
+    pub(crate) fn is_empty(&self) -> bool {
+        self.config.is_empty()
+            && self.widths.is_none()
+            && self.rounding.is_none()
+            && self.vary.is_empty()
+    }
+
+    /// The family ([`families`]); `default_base` when no `--config` is given.
+    pub(crate) fn family(&self, default_base: &str) -> glint::Result<Vec<glint::datapath::Config>> {
+        let bases = if self.config.is_empty() {
+            vec![default_base.to_string()]
+        } else {
+            self.config.clone()
+        };
+        families(
+            &bases,
+            self.widths.as_deref(),
+            self.rounding.as_deref(),
+            &self.vary,
+        )
+    }
+}
+
+/// The family of `--config` with `--widths` and `--rounding` (as `glint hw` takes them),
+/// errors naming the flag.
 pub(crate) fn family(
     config: &str,
     widths: Option<&str>,

@@ -16,20 +16,8 @@ pub struct ReportArgs {
     /// Output directory (created if missing).
     #[arg(long, default_value = "glint-report")]
     out: PathBuf,
-    /// A preset or the path of a JSON config: a base of the family instead of the default
-    /// family (repeat for several bases).
-    #[arg(long)]
-    config: Vec<String>,
-    /// Uniform widths of the family (every stage's fraction bits): 8..=24, 8..24 or 8,12,16.
-    #[arg(long)]
-    widths: Option<String>,
-    /// Rounding modes of the family (every rounding stage): e.g. trunc,half-even.
-    #[arg(long)]
-    rounding: Option<String>,
-    /// Vary one config key over a range or list, e.g. 'square[3].frac=12..=16' or
-    /// mul.round=trunc,half-even (repeat: the Cartesian product).
-    #[arg(long)]
-    vary: Vec<String>,
+    #[command(flatten)]
+    family: super::FamilyArgs,
     /// Exponent range.
     #[arg(long, default_value_t = format!("{N_MIN}..={N_MAX}"))]
     n: String,
@@ -48,17 +36,11 @@ pub struct ReportArgs {
 pub fn run(a: ReportArgs) -> Result<i32> {
     let t = Instant::now();
     let (n_lo, n_hi) = sweep::parse_n_range(&a.n).map_err(super::flag("--n"))?;
-    let cfgs =
-        if a.config.is_empty() && a.widths.is_none() && a.rounding.is_none() && a.vary.is_empty() {
-            glint::report::default_family()
-        } else {
-            let bases = if a.config.is_empty() {
-                vec!["q16".to_string()]
-            } else {
-                a.config.clone()
-            };
-            super::families(&bases, a.widths.as_deref(), a.rounding.as_deref(), &a.vary)?
-        };
+    let cfgs = if a.family.is_empty() {
+        glint::report::default_family()
+    } else {
+        a.family.family("q16")?
+    };
     let spec = Spec {
         n_lo,
         n_hi,

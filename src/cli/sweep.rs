@@ -15,20 +15,8 @@ pub const STATE_FILE: &str = "sweep-state.json";
 
 #[derive(Args)]
 pub struct SweepArgs {
-    /// A preset (q8, q12, q16, q24, qN, qN-ROUNDING) or the path of a JSON config: a base of
-    /// the family (repeat for several bases; default q16).
-    #[arg(long, default_value = "q16")]
-    config: Vec<String>,
-    /// Uniform widths of the family (every stage's fraction bits): 8..=24, 8..24 or 8,12,16.
-    #[arg(long)]
-    widths: Option<String>,
-    /// Rounding modes of the family (every rounding stage): e.g. trunc,half-even.
-    #[arg(long)]
-    rounding: Option<String>,
-    /// Vary one config key over a range or list, e.g. 'square[3].frac=12..=16' or
-    /// mul.round=trunc,half-even (repeat: the Cartesian product).
-    #[arg(long)]
-    vary: Vec<String>,
+    #[command(flatten)]
+    family: super::FamilyArgs,
     /// Exponent range (default: every n).
     #[arg(long, default_value_t = format!("{N_MIN}..={N_MAX}"))]
     n: String,
@@ -104,12 +92,7 @@ pub fn run(a: SweepArgs) -> Result<i32> {
         mode,
         ..Spec::default()
     };
-    let cfgs = super::families(
-        &a.config,
-        a.widths.as_deref(),
-        a.rounding.as_deref(),
-        &a.vary,
-    )?;
+    let cfgs = a.family.family("q16")?;
     let total = sweep::chunk_count(&cfgs, &spec, shard)?; // builds every config: errors before writing
     let bar = Progress::new("glint sweep", "chunks", total, a.quiet);
     let state = sweep::run(&cfgs, &spec, shard, &|k| bar.inc(k))?;
