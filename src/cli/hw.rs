@@ -38,7 +38,7 @@ pub struct HwArgs {
 pub fn run(a: HwArgs) -> Result<i32> {
     let t = Instant::now();
     let target = Target::parse(&a.target)?;
-    let family = a.family.family()?;
+    let family = a.family.family("q16")?;
     let mut opts = Options::new(a.out.join("logs"));
     opts.pipe = hw::Pipelining::parse(&a.pipe)?;
     if let Some(j) = a.jobs {

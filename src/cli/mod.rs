@@ -116,40 +116,84 @@ fn stdout_failed(e: std::io::Error) -> ! {
     std::process::exit(2);
 }
 
-/// `--config` with `--widths` and `--rounding`: a family of configs, as `glint sweep` and
-/// `glint hw` take it.
+/// A family's flags, as `glint sweep`, `glint report` and `glint hw` take them.
 #[derive(clap::Args)]
 pub(crate) struct FamilyArgs {
-    /// A preset (q8, q12, q16, q24) or the path of a JSON config: the family's base.
-    #[arg(long, default_value = "q16")]
-    config: String,
+    /// A preset (q8, q12, q16, q24, qN, qN-ROUNDING) or the path of a JSON config: a base of
+    /// the family (repeat for several bases; `glint sweep`: q16 when none is given, `glint
+    /// report`: its default family when no family flag is given).
+    #[arg(long)]
+    config: Vec<String>,
     /// Uniform widths of the family (every stage's fraction bits): 8..=24, 8..24 or 8,12,16.
     #[arg(long)]
     widths: Option<String>,
     /// Rounding modes of the family (every rounding stage): e.g. trunc,half-even.
     #[arg(long)]
     rounding: Option<String>,
+    /// Vary one config key over a range or list, e.g. 'square[3].frac=12..=16' or
+    /// mul.round=trunc,half-even (repeat: the Cartesian product).
+    #[arg(long)]
+    vary: Vec<String>,
 }
 
 impl FamilyArgs {
-    /// The family's configs, errors naming the flag.
-    pub(crate) fn family(&self) -> glint::Result<Vec<glint::datapath::Config>> {
-        use glint::sweep;
-        let base = glint::datapath::Config::load(&self.config)?;
-        let widths = self
-            .widths
-            .as_deref()
-            .map(sweep::parse_widths)
-            .transpose()
-            .map_err(flag("--widths"))?;
-        let rounds = self
-            .rounding
-            .as_deref()
-            .map(sweep::parse_roundings)
-            .transpose()
-            .map_err(flag("--rounding"))?;
-        Ok(sweep::expand(&base, widths.as_deref(), rounds.as_deref()))
+    /// No family flag was given.
+    pub(crate) fn is_empty(&self) -> bool {
+        self.config.is_empty()
+            && self.widths.is_none()
+            && self.rounding.is_none()
+            && self.vary.is_empty()
     }
+
+    /// The family ([`families`]); `default_base` when no `--config` is given.
+    pub(crate) fn family(&self, default_base: &str) -> glint::Result<Vec<glint::datapath::Config>> {
+        let bases = if self.config.is_empty() {
+            vec![default_base.to_string()]
+        } else {
+            self.config.clone()
+        };
+        families(
+            &bases,
+            self.widths.as_deref(),
+            self.rounding.as_deref(),
+            &self.vary,
+        )
+    }
+}
+
+/// The family of several `--config` bases, each expanded over `--widths` and `--rounding`
+/// ([`glint::sweep::expand_bases`]: names must differ), then over every `--vary` axis
+/// ([`glint::sweep::vary`]), errors naming the flag.
+pub(crate) fn families(
+    configs: &[String],
+    widths: Option<&str>,
+    rounding: Option<&str>,
+    vary: &[String],
+) -> glint::Result<Vec<glint::datapath::Config>> {
+    use glint::sweep;
+    let bases = configs
+        .iter()
+        .map(|c| glint::datapath::Config::load(c))
+        .collect::<glint::Result<Vec<_>>>()?;
+    let widths = widths
+        .map(sweep::parse_widths)
+        .transpose()
+        .map_err(flag("--widths"))?;
+    let rounds = rounding
+        .map(sweep::parse_roundings)
+        .transpose()
+        .map_err(flag("--rounding"))?;
+    let axes = vary
+        .iter()
+        .map(|v| sweep::Vary::parse(v))
+        .collect::<glint::Result<Vec<_>>>()
+        .map_err(flag("--vary"))?;
+    let family = sweep::expand_bases(&bases, widths.as_deref(), rounds.as_deref())
+        .map_err(flag("--config"))?;
+    if axes.is_empty() {
+        return Ok(family);
+    }
+    sweep::vary(&family, &axes).map_err(flag("--vary"))
 }
 
 /// A library error about one input, prefixed with the command-line flag that gave it.

@@ -1,32 +1,27 @@
-//! `glint report`: the default sweep (q8, q12, q16, q20, q24 × trunc, half-even, Phong, paper
-//! coefficients, all n), the energy table (paper / exact / safe) and `glint paper`, into one
-//! directory.
+//! `glint report`: a family (by default [`glint::report::default_family`]: q8, q12, q16, q20,
+//! q24 × trunc, half-even, Phong, paper coefficients, all n), the energy table (paper / exact
+//! / safe) and `glint paper`, into one directory.
 
-use super::sweep::{Bar, STATE_FILE};
+use super::sweep::STATE_FILE;
 use clap::Args;
-use glint::datapath::Config;
-use glint::format::Round;
+use glint::datapath::{N_MAX, N_MIN};
+use glint::progress::Progress;
 use glint::sweep::{self, Shard, Spec};
 use glint::{Error, Result};
 use std::path::PathBuf;
 use std::time::Instant;
-
-/// The default family's widths.
-pub const WIDTHS: [u32; 5] = [8, 12, 16, 20, 24];
-/// The report sweeps exhaustively up to this many samples per config (the sweep's own rule,
-/// codes × n ≤ 2³⁰: q8, q12, q16 and q20 = 1.06·10⁹ samples), and samples the wider ones
-/// (2^24 stratified samples plus the hard cases; their energy is still exact over the lit
-/// grid, see [`glint::sweep::EXACT_ENERGY_LIMIT`]).
-pub const REPORT_EXHAUSTIVE_LIMIT: u64 = glint::sweep::EXHAUSTIVE_LIMIT;
-/// The energy table's widths (its full-grid evaluation grows with 2^width).
-pub const ENERGY_WIDTHS: [u32; 3] = [8, 12, 16];
 
 #[derive(Args)]
 pub struct ReportArgs {
     /// Output directory (created if missing).
     #[arg(long, default_value = "glint-report")]
     out: PathBuf,
-    /// No progress bar.
+    #[command(flatten)]
+    family: super::FamilyArgs,
+    /// Exponent range.
+    #[arg(long, default_value_t = format!("{N_MIN}..={N_MAX}"))]
+    n: String,
+    /// No progress (a bar on a terminal, else a line every 10 s).
     #[arg(long)]
     quiet: bool,
     /// Add the hardware columns and cost plots (`glint hw` on iCE40 and ECP5 for every
@@ -40,23 +35,26 @@ pub struct ReportArgs {
 
 pub fn run(a: ReportArgs) -> Result<i32> {
     let t = Instant::now();
-    let rounds = [Round::Trunc, Round::HalfEven];
-    let base = Config::preset("q16").expect("preset");
-    let mut cfgs = sweep::expand(&base, Some(&WIDTHS), Some(&rounds));
-    for c in &mut cfgs {
-        c.name = format!("q{}-{}", c.input.frac, c.mul.round.name());
-    }
+    let (n_lo, n_hi) = sweep::parse_n_range(&a.n).map_err(super::flag("--n"))?;
+    let cfgs = if a.family.is_empty() {
+        glint::report::default_family()
+    } else {
+        a.family.family("q16")?
+    };
     let spec = Spec {
-        exhaustive_limit: REPORT_EXHAUSTIVE_LIMIT,
+        n_lo,
+        n_hi,
         ..Spec::default()
     };
     let total = sweep::chunk_count(&cfgs, &spec, Shard::ALL)?;
-    let bar = Bar::new(total, a.quiet);
+    let bar = Progress::new("glint report", "chunks", total, a.quiet);
     let state = sweep::run(&cfgs, &spec, Shard::ALL, &|k| bar.inc(k))?;
     bar.finish();
     let mut report = glint::report::build(&state, true)?;
     report.add_hw(!a.hw, &a.out.join("hw-logs"));
-    report.energy = glint::report::energy_table(&ENERGY_WIDTHS, &rounds)?;
+    let (widths, rounds) = glint::report::energy_axes(&cfgs);
+    report.energy = glint::report::energy_table(&widths, &rounds)?;
+    report.paper_markdown = Some(glint::paper::reproduce().to_markdown());
     report.elapsed_s = t.elapsed().as_secs_f64();
     let io = |e| Error::io(&a.out, e);
     glint::report::write(&a.out, &report).map_err(io)?;
@@ -64,8 +62,8 @@ pub fn run(a: ReportArgs) -> Result<i32> {
     glint::report::write_atomic(&a.out.join(STATE_FILE), &json).map_err(io)?;
     glint::paper::write(&a.out).map_err(io)?;
     outln!(
-        "{} (and report.json, paper.md, paper.json, *.svg) in {:.1} s",
-        a.out.join("report.md").display(),
+        "{} (and report.md, report.json, paper.md, paper.json, *.svg) in {:.1} s",
+        a.out.join("report.html").display(),
         t.elapsed().as_secs_f64()
     );
     Ok(0)

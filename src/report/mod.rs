@@ -3,12 +3,16 @@
 //! and the files (`report.json`, `report.md`, SVG plots), each written atomically.
 //!
 //! `attribution` replays the worst n with one rounding made exact, `markdown` renders
-//! report.md, `svg` draws the plots.
+//! report.md, `svg` draws the plots, `html` puts both (and the paper reproduction) on one
+//! self-contained page, report.html.
 
 mod attribution;
 mod cost;
+mod html;
 mod markdown;
 mod svg;
+
+pub use html::plot_id;
 
 pub use attribution::{Attribution, AttributionReport, AttributionTarget};
 pub use cost::{attach as attach_hw, recommend, HwCost, Recommendation, TARGETS as HW_TARGETS};
@@ -19,11 +23,58 @@ use crate::kernel::Kernel;
 use crate::reference::Model;
 use crate::sweep::{Mode, State, Stats};
 use serde::Serialize;
+use std::collections::BTreeMap;
 use std::path::Path;
 use std::time::Instant;
 
 /// A bound is reported as loose when it exceeds the measured maximum by more than this factor.
 pub const LOOSE_FACTOR: f64 = 4.0;
+
+/// The widths of `glint report`'s default family.
+pub const DEFAULT_WIDTHS: [u32; 5] = [8, 12, 16, 20, 24];
+/// The roundings of the default family.
+pub const DEFAULT_ROUNDINGS: [Round; 2] = [Round::Trunc, Round::HalfEven];
+/// The energy table covers a family's widths up to this one (its full-grid evaluation grows
+/// with 2^width).
+pub const ENERGY_MAX_WIDTH: u32 = 16;
+
+/// `glint report`'s default family: q16 expanded over [`DEFAULT_WIDTHS`] ×
+/// [`DEFAULT_ROUNDINGS`] (every stage's fraction bits, every rounding stage), Phong, paper
+/// coefficients, named by their presets `qW-ROUNDING`. The sweep's own rule makes q8 … q20
+/// exhaustive and samples q24.
+///
+/// ```
+/// let f = glint::report::default_family();
+/// assert_eq!(f.len(), 10);
+/// assert_eq!(f[1].name, "q8-half-even");
+/// let preset = glint::datapath::Config::preset("q8-half-even").unwrap();
+/// assert_eq!(f[1].normalized(), preset.normalized());
+/// ```
+pub fn default_family() -> Vec<Config> {
+    let base = Config::preset("q16").expect("q16 is a preset");
+    let mut cfgs = crate::sweep::expand(&base, Some(&DEFAULT_WIDTHS), Some(&DEFAULT_ROUNDINGS));
+    for c in &mut cfgs {
+        c.name = format!("q{}-{}", c.input.frac, c.mul.round.name());
+    }
+    cfgs
+}
+
+/// The energy table's axes for a family: its input widths up to [`ENERGY_MAX_WIDTH`] and the
+/// roundings of its uniformly rounded configs, each once, in order of appearance (for the
+/// default family: 8, 12, 16 × trunc, half-even).
+pub fn energy_axes(family: &[Config]) -> (Vec<u32>, Vec<Round>) {
+    let (mut widths, mut rounds) = (vec![], vec![]);
+    for c in family {
+        let w = c.input.frac;
+        if w <= ENERGY_MAX_WIDTH && !widths.contains(&w) {
+            widths.push(w);
+        }
+        if rounding_label(c) != "mixed" && !rounds.contains(&c.mul.round) {
+            rounds.push(c.mul.round);
+        }
+    }
+    (widths, rounds)
+}
 
 /// The worst input, ready to replay.
 #[derive(Debug, Clone, Serialize, PartialEq)]
@@ -168,6 +219,105 @@ pub struct ConfigReport {
     pub albedo: Vec<f64>,
     /// Per-stage error attribution at the worst n.
     pub attribution: Option<AttributionReport>,
+    /// This config's value of every key in which the family's configs differ
+    /// ([`Report::varied_keys`], by their first key).
+    pub varied: BTreeMap<String, String>,
+}
+
+/// A config key in which the family's configs differ (with the keys that always take the same
+/// values: a width family varies every stage's `frac` together).
+#[derive(Debug, Clone, Serialize, PartialEq)]
+pub struct VariedKey {
+    /// The key path, as `--vary` takes it (`square[3].frac`).
+    pub key: String,
+    /// The other keys that always take the same values.
+    pub alike: Vec<String>,
+    /// The width or rounding column shows it already (every stage's fraction bits or
+    /// rounding).
+    pub in_width_or_rounding: bool,
+}
+
+/// Every leaf of a config's JSON, as (key path, value text), `name` left out.
+fn leaves(v: &serde_json::Value, at: &str, out: &mut Vec<(String, String)>) {
+    use serde_json::Value;
+    match v {
+        Value::Object(m) => {
+            for (k, x) in m {
+                if !(at.is_empty() && k == "name") {
+                    let p = if at.is_empty() {
+                        k.clone()
+                    } else {
+                        format!("{at}.{k}")
+                    };
+                    leaves(x, &p, out);
+                }
+            }
+        }
+        Value::Array(a) => {
+            for (i, x) in a.iter().enumerate() {
+                leaves(x, &format!("{at}[{i}]"), out);
+            }
+        }
+        v => out.push((at.to_string(), crate::sweep::value_text(v))),
+    }
+}
+
+/// The keys in which `rows` (configs with their width and rounding labels) differ, grouped by
+/// identical values, a group named by its key nearest the input (input, mul, square, nl,
+/// coef_mul); and each config's values of them.
+fn varied_keys(rows: &[(&Config, u32, &str)]) -> (Vec<VariedKey>, Vec<BTreeMap<String, String>>) {
+    let per: Vec<BTreeMap<String, String>> = rows
+        .iter()
+        .map(|(c, _, _)| {
+            let mut v = vec![];
+            leaves(&serde_json::to_value(c).expect("serializable"), "", &mut v);
+            v.into_iter().collect()
+        })
+        .collect();
+    let mut keys: Vec<&String> = per.iter().flat_map(|m| m.keys()).collect();
+    keys.sort();
+    keys.dedup();
+    let column = |k: &str| -> Vec<String> {
+        per.iter()
+            .map(|m| m.get(k).cloned().unwrap_or_else(|| "-".into()))
+            .collect()
+    };
+    let rank = |k: &str| {
+        ["input", "mul", "square", "nl", "coef_mul"]
+            .iter()
+            .position(|p| k.starts_with(p))
+            .unwrap_or(5)
+    };
+    let mut groups: Vec<(Vec<String>, Vec<String>)> = vec![];
+    for k in keys {
+        let col = column(k);
+        if col.iter().all(|v| *v == col[0]) {
+            continue;
+        }
+        match groups.iter_mut().find(|g| g.0 == col) {
+            Some(g) => g.1.push(k.clone()),
+            None => groups.push((col, vec![k.clone()])),
+        }
+    }
+    let widths: Vec<String> = rows.iter().map(|r| r.1.to_string()).collect();
+    let rounds: Vec<String> = rows.iter().map(|r| r.2.to_string()).collect();
+    groups.sort_by_key(|g| g.1.iter().map(|k| rank(k)).min());
+    let mut out_keys = vec![];
+    let mut values = vec![BTreeMap::new(); rows.len()];
+    for (col, mut ks) in groups {
+        ks.sort_by_key(|k| rank(k));
+        let key = ks.remove(0);
+        for (i, v) in col.iter().enumerate() {
+            values[i].insert(key.clone(), v.clone());
+        }
+        out_keys.push(VariedKey {
+            in_width_or_rounding: (col == widths && key == "input.frac")
+                || (col == rounds && key == "mul.round"),
+            key,
+            alike: ks,
+        });
+    }
+    (out_keys, values)
 }
 
 /// One row of the energy table: a width/rounding/model with three coefficient sources.
@@ -196,6 +346,8 @@ pub struct Report {
     pub n_range: [u16; 2],
     /// One entry per config of the family.
     pub configs: Vec<ConfigReport>,
+    /// The keys in which the family's configs differ (each config's values in its `varied`).
+    pub varied_keys: Vec<VariedKey>,
     /// Paper, exact and safe coefficients side by side (only `glint report` fills it).
     pub energy: Vec<EnergyRow>,
     /// Why hardware columns are empty (tools missing, `--no-hw`), with the install commands.
@@ -204,6 +356,10 @@ pub struct Report {
     pub recommendations: Vec<Recommendation>,
     /// Wall time of the run in seconds (not part of the metrics).
     pub elapsed_s: f64,
+    /// paper.md, when the report comes with the paper reproduction (`glint report`): the
+    /// last section of report.html (paper.json holds its figures).
+    #[serde(skip)]
+    pub paper_markdown: Option<String>,
 }
 
 fn rounding_label(c: &Config) -> String {
@@ -324,16 +480,27 @@ pub fn build(state: &State, timing: bool) -> crate::Result<Report> {
             },
             albedo: if has_coef { albedo } else { vec![] },
             attribution: worst.and_then(|w| attribution::attribution(&p, w.n, w.x)),
+            varied: BTreeMap::new(),
         });
+    }
+    let rows: Vec<(&Config, u32, &str)> = configs
+        .iter()
+        .map(|c| (&c.config, c.width, c.rounding.as_str()))
+        .collect();
+    let (varied, values) = varied_keys(&rows);
+    for (c, v) in configs.iter_mut().zip(values) {
+        c.varied = v;
     }
     let mut r = Report {
         glint_version: env!("CARGO_PKG_VERSION").into(),
         n_range: [state.spec.n_lo, state.spec.n_hi],
         configs,
+        varied_keys: varied,
         energy: vec![],
         hw_notes: vec![],
         recommendations: vec![],
         elapsed_s: 0.0,
+        paper_markdown: None,
     };
     r.recommendations = recommend(&r);
     Ok(r)
@@ -404,8 +571,9 @@ pub fn write_atomic(path: &Path, contents: &str) -> std::io::Result<()> {
     std::fs::rename(&tmp, path)
 }
 
-/// Write `report.json`, `report.md`, the SVG plots and `configs/NAME.json` of every config
-/// that is not a preset into `dir` (created if missing).
+/// Write `report.json`, `report.md`, the SVG plots, `report.html` (all of them on one page)
+/// and `configs/NAME.json` of every config that is not a preset into `dir` (created if
+/// missing).
 pub fn write(dir: &Path, r: &Report) -> std::io::Result<()> {
     std::fs::create_dir_all(dir)?;
     write_atomic(&dir.join("report.json"), &r.to_json())?;
@@ -418,8 +586,9 @@ pub fn write(dir: &Path, r: &Report) -> std::io::Result<()> {
             write_atomic(&dir.join(arg), &json)?;
         }
     }
-    for (name, text) in svg::plots(r) {
-        write_atomic(&dir.join(name), &text)?;
+    let plots = svg::plots(r);
+    for p in &plots {
+        write_atomic(&dir.join(&p.file), &p.svg)?;
     }
-    Ok(())
+    write_atomic(&dir.join("report.html"), &html::page(r, &plots))
 }
