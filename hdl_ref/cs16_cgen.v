@@ -31,25 +31,30 @@ module cs16_cgen #(
     localparam [W_C-1:0] B = COEF_B[W_C-1:0];
     localparam ROM = (COEF_KIND != 0 || COEF_IMPL != 0) ? 1 : 0;
 
-    // canonical signed digits of A: dsign(k) = +1, -1 or 0
-    function integer dsign;
-        input integer k;
+    // canonical signed digits of A, in one pass (constant functions that loop over the digits
+    // again and again make elaboration slow): bit k of NZ is set for a non-zero digit at k,
+    // bit k of NEG for a digit -1
+    function [2*W_C-1:0] csd;        // {NEG, NZ}
+        input integer dummy;
         reg [W_C+1:0] xv;
-        integer i, s;
+        integer i;
         begin
             xv = {2'b00, A};
-            s = 0;
-            for (i = 0; i <= k; i = i + 1) begin
-                s = 0;
+            csd = {(2 * W_C){1'b0}};
+            for (i = 0; i < W_C; i = i + 1) begin
                 if (xv[0]) begin
-                    if (xv[1]) begin s = -1; xv = xv + 1'b1; end
-                    else       begin s =  1; xv = xv - 1'b1; end
+                    csd[i] = 1'b1;
+                    if (xv[1]) begin csd[W_C+i] = 1'b1; xv = xv + 1'b1; end
+                    else       begin xv = xv - 1'b1; end
                 end
                 xv = xv >> 1;
             end
-            dsign = s;
+            if (dummy != 0) csd = {(2 * W_C){1'b0}};
         end
     endfunction
+    localparam [2*W_C-1:0] CSD = csd(0);
+    localparam [W_C-1:0]   NZ  = CSD[W_C-1:0];
+    localparam [W_C-1:0]   NEG = CSD[2*W_C-1:W_C];
     // the folded constant: B + sum over digits -1 at k of (2^k - 2^(k+11)), mod 2^W_C
     // (-(n << k) = (~n << k) + 2^k - 2^(k+11) for the 11-bit n)
     function [W_C-1:0] kconst;
@@ -59,7 +64,7 @@ module cs16_cgen #(
         begin
             v = {13'd0, B};
             for (k = 0; k < W_C; k = k + 1)
-                if (dsign(k) < 0)
+                if (NEG[k])
                     v = v + ({{(W_C + 12){1'b0}}, 1'b1} << k) - ({{(W_C + 12){1'b0}}, 1'b1} << (k + 11));
             kconst = v[W_C-1:0];
             if (dummy != 0) kconst = {W_C{1'b0}};
@@ -74,55 +79,54 @@ module cs16_cgen #(
         begin
             ndig = 0;
             for (k = 0; k < W_C; k = k + 1)
-                if (dsign(k) != 0) ndig = ndig + 1;
+                if (NZ[k]) ndig = ndig + 1;
             ndig = ndig + 0 * dummy;
         end
     endfunction
-    function integer digit_at;      // position of the r-th non-zero digit
-        input integer r;
-        integer k, m;
-        begin
-            digit_at = 0;
-            m = 0;
-            for (k = 0; k < W_C; k = k + 1)
-                if (dsign(k) != 0) begin
-                    if (m == r) digit_at = k;
-                    m = m + 1;
-                end
-        end
-    endfunction
     localparam ND   = ndig(0);
-    function [8*ND+7:0] dpos;
+    function [8*ND+7:0] dpos;        // the digits' positions, 8 bits each
         input integer dummy;
-        integer r;
+        integer k, m;
         /* verilator lint_off UNUSEDSIGNAL */  // positions are < 256
         reg [31:0] v;
         /* verilator lint_on UNUSEDSIGNAL */
         begin
             dpos = {(8 * ND + 8){1'b0}};
-            for (r = 0; r < ND; r = r + 1) begin
-                v = digit_at(r) + dummy;
-                dpos[8*r +: 8] = v[7:0];
-            end
+            m = 0;
+            for (k = 0; k < W_C; k = k + 1)
+                if (NZ[k]) begin
+                    v = k + dummy;
+                    dpos[8*m +: 8] = v[7:0];
+                    m = m + 1;
+                end
         end
     endfunction
-    function [ND:0] dneg;
+    function [ND:0] dneg;            // 1: the digit is -1
         input integer dummy;
-        integer r;
+        integer k, m;
         begin
             dneg = {(ND + 1){1'b0}};
-            for (r = 0; r < ND; r = r + dummy + 1) dneg[r] = (dsign(digit_at(r)) < 0) ? 1'b1 : 1'b0;
+            m = 0;
+            for (k = 0; k < W_C; k = k + dummy + 1)
+                if (NZ[k]) begin
+                    dneg[m] = NEG[k];
+                    m = m + 1;
+                end
         end
     endfunction
     localparam HASK = (KC != {W_C{1'b0}} || ND == 0) ? 1 : 0;
     function [(ND+HASK)*W_C-1:0] masks;
         input integer dummy;
-        integer r, cc;
+        integer k, m, cc;
         begin
             masks = {((ND + HASK) * W_C){1'b0}};
-            for (r = 0; r < ND; r = r + 1)
-                for (cc = digit_at(r); cc < digit_at(r) + 11 && cc < W_C; cc = cc + 1)
-                    masks[r*W_C + cc] = 1'b1;
+            m = 0;
+            for (k = 0; k < W_C; k = k + 1)
+                if (NZ[k]) begin
+                    for (cc = k; cc < k + 11 && cc < W_C; cc = cc + 1)
+                        masks[m*W_C + cc] = 1'b1;
+                    m = m + 1;
+                end
             if (HASK != 0) masks[ND*W_C +: W_C] = KC;
             if (dummy != 0) masks = {((ND + HASK) * W_C){1'b0}};
         end

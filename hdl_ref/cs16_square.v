@@ -112,38 +112,34 @@ module cs16_square #(
             krow = krow + 0 * dummy;
         end
     endfunction
-    // bits of row k that can be non-zero: 0 = kinds (0 pp/special, 1 K)
-    function [W-1:0] rmask;
-        input integer kind;
-        input integer k;
-        integer c;
+    // The bits of every row that can be non-zero, in one pass over the columns (constant
+    // functions called per row and column make elaboration slow): row 0 the special bits,
+    // rows 1 .. npairs(c) the pairs of column c, row kslot(c) K's bit; only_k: K's bits alone.
+    function [H_MAX*W-1:0] row_masks;
+        input integer only_k;
+        integer c, k;
         begin
-            rmask = {W{1'b0}};
+            row_masks = {(H_MAX * W){1'b0}};
             for (c = 0; c < W; c = c + 1) begin
-                if (kind == 0 && k == 0 && has_sp(c) != 0) rmask[c] = 1'b1;
-                if (kind == 0 && k >= 1 && npairs(c) >= k) rmask[c] = 1'b1;
-                if (kind == 1 && kbit(c) != 0 && kslot(c) == k) rmask[c] = 1'b1;
+                if (only_k == 0) begin
+                    if (has_sp(c) != 0) row_masks[c] = 1'b1;
+                    for (k = 1; k <= npairs(c) && k < H_MAX; k = k + 1)
+                        row_masks[k*W + c] = 1'b1;
+                end
+                if (kbit(c) != 0 && kslot(c) < H_MAX) row_masks[kslot(c)*W + c] = 1'b1;
             end
         end
     endfunction
     function [H_MAX*W-1:0] kmasks;
         input integer dummy;
-        integer k;
         begin
-            kmasks = {(H_MAX * W){1'b0}};
-            for (k = 0; k < H_MAX; k = k + 1)
-                kmasks[k*W +: W] = rmask(1, k);
-            kmasks = kmasks | (0 * dummy);
+            kmasks = row_masks(1) | (0 * dummy);
         end
     endfunction
     function [H_MAX*W-1:0] masks;
         input integer dummy;
-        integer k;
         begin
-            masks = {(H_MAX * W){1'b0}};
-            for (k = 0; k < H_MAX; k = k + 1)
-                masks[k*W +: W] = rmask(0, k) | rmask(1, k);
-            masks = masks | (0 * dummy);
+            masks = row_masks(0) | (0 * dummy);
         end
     endfunction
 

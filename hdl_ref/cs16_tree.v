@@ -24,16 +24,30 @@ module cs16_tree #(
     input  wire [H*W-1:0] bits,
     output wire [W-1:0]   sum
 );
+    // index of the highest set bit of v (0 for v = 0), by binary search: constant functions
+    // with long loops make elaboration slow
+    function integer msb_of;
+        input [W+63:0] v;
+        integer b;
+        begin
+            msb_of = 0;
+            for (b = 128; b > 0; b = b / 2)
+                if (msb_of + b < W + 64 && (v >> (msb_of + b)) != 0) msb_of = msb_of + b;
+        end
+    endfunction
+
     // lowest column any of rows f .. f+s-1 can occupy (W if none)
     function integer grp_lsb;
         input integer f;
         input integer s;
-        integer k, c;
+        reg [W+63:0] o;
+        integer k;
         begin
-            grp_lsb = W;
+            o = {(W + 64){1'b0}};
             for (k = f; k < f + s && k < H; k = k + 1)
-                for (c = W - 1; c >= 0; c = c - 1)
-                    if (MASKS[k*W + c] && c < grp_lsb) grp_lsb = c;
+                o[W-1:0] = o[W-1:0] | MASKS[k*W +: W];
+            if (o == 0) grp_lsb = W;
+            else        grp_lsb = msb_of(o & (~o + 1'b1));   // the lowest set bit alone
         end
     endfunction
 
@@ -41,16 +55,13 @@ module cs16_tree #(
     function integer grp_msb;
         input integer f;
         input integer s;
-        reg [255:0] mx;
-        integer k, c;
+        reg [W+63:0] mx;
+        integer k;
         begin
-            mx = 256'd0;
+            mx = {(W + 64){1'b0}};
             for (k = f; k < f + s && k < H; k = k + 1)
-                for (c = 0; c < W; c = c + 1)
-                    if (MASKS[k*W + c]) mx = mx + (256'd1 << c);
-            grp_msb = 0;
-            for (c = 0; c < 256; c = c + 1)
-                if (mx[c]) grp_msb = c;
+                mx = mx + {64'd0, MASKS[k*W +: W]};
+            grp_msb = msb_of(mx);
             if (grp_msb > W - 1) grp_msb = W - 1;
         end
     endfunction
