@@ -23,9 +23,11 @@ fn sweep_samples() -> u64 {
     (8..=10).map(|w| ((1u64 << w) + 1) * (1024 - 16 + 1)).sum()
 }
 
-/// A command without the batch engines' variables of the environment the test runs in.
+/// A command without the batch engines' variables of the environment the test runs in, and
+/// with `GLINT_NO_HW` (the merges and sweeps here do not synthesize).
 fn clean(program: impl AsRef<std::ffi::OsStr>) -> Command {
     let mut c = Command::new(program);
+    c.env("GLINT_NO_HW", "1");
     for (k, _) in std::env::vars_os() {
         let k = k.to_string_lossy();
         if k.starts_with("SLURM_") || k == "JOB_COMPLETION_INDEX" || k == "GLINT_SHARD_COUNT" {

@@ -147,5 +147,5 @@ fn qn_presets_replay_and_headline_has_effective_bits_and_recommendation() {
     }
     let md = std::fs::read_to_string(d.join("report.md")).unwrap();
     assert!(md.contains("eff. bits vs cs_16") && md.contains("## Recommendation"));
-    assert!(md.contains("hardware columns not asked for (add --hw"));
+    assert!(md.contains("hardware columns skipped (--no-hw"), "{md}");
 }

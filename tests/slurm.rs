@@ -232,9 +232,11 @@ struct Task {
 }
 
 /// A command without the caller's SLURM_*/SBATCH_* variables: a test run inside a Slurm job
-/// has them, and sbatch would take them as options, the daemons as their configuration.
+/// has them, and sbatch would take them as options, the daemons as their configuration. With
+/// `GLINT_NO_HW` (passed on to the jobs: the sweeps and the merge do not synthesize).
 fn clean_command(program: impl AsRef<std::ffi::OsStr>) -> Command {
     let mut c = Command::new(program);
+    c.env("GLINT_NO_HW", "1");
     for (k, _) in std::env::vars_os() {
         let k = k.to_string_lossy();
         if k.starts_with("SLURM_") || k.starts_with("SBATCH_") {

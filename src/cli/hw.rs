@@ -10,8 +10,8 @@ use std::time::Instant;
 #[derive(Args)]
 pub struct HwArgs {
     /// A preset (q8, q12, q16, q24) or the path of a JSON config: the family's base.
-    #[arg(long, default_value = "q16")]
-    config: String,
+    #[arg(long)]
+    config: Option<String>,
     /// Uniform widths of the family (every stage's fraction bits): 8..=24, 8..24 or 8,12,16.
     #[arg(long)]
     widths: Option<String>,
@@ -34,9 +34,28 @@ pub struct HwArgs {
     #[arg(long)]
     no_cache: bool,
     /// Pipelining of the reference RTL: min (one register per block, latency 6–8 cycles), fast,
-    /// or stage counts MUL,SQ,NL,COEF.
-    #[arg(long, default_value = "fast")]
-    pipe: String,
+    /// or stage counts MUL,SQ,NL,COEF (default: fast; with --param, the RTL's own defaults or
+    /// the PIPE_* parameters given).
+    #[arg(long)]
+    pipe: Option<String>,
+    /// One design given by its RTL parameters instead of a config family (repeatable,
+    /// NAME=VALUE as in a vector manifest's rtl.params; what hdl_ref/synth/cs16_synth.sh
+    /// passes).
+    #[arg(long, conflicts_with_all = ["config", "widths", "rounding"])]
+    param: Vec<String>,
+    /// The run's name with --param (default: cs16).
+    #[arg(long, requires = "param")]
+    name: Option<String>,
+    /// The first nextpnr placer seed (default 1).
+    #[arg(long)]
+    seed: Option<u64>,
+    /// The clock target handed to nextpnr, MHz (default: iCE40 100, ECP5 150).
+    #[arg(long)]
+    freq: Option<f64>,
+    /// nextpnr placer seeds per config (1 ..= K, one netlist): Fmax is their median, each
+    /// seed's Fmax is listed too (for benchmarks; the report uses one seed).
+    #[arg(long, default_value_t = 1)]
+    seeds: u32,
     /// Output directory (hw.json, hw.md, logs/<config>-<target>/).
     #[arg(long)]
     out: PathBuf,
@@ -45,15 +64,49 @@ pub struct HwArgs {
 pub fn run(a: HwArgs) -> Result<i32> {
     let t = Instant::now();
     let target = Target::parse(&a.target)?;
-    let family = super::family(&a.config, a.widths.as_deref(), a.rounding.as_deref())?;
     let mut opts = Options::new(a.out.join("logs"));
-    opts.pipe = hw::Pipelining::parse(&a.pipe)?;
+    let pipe = a.pipe.as_deref().map(hw::Pipelining::parse).transpose()?;
+    let design = if a.param.is_empty() {
+        let config = a.config.as_deref().unwrap_or("q16");
+        let family = super::family(config, a.widths.as_deref(), a.rounding.as_deref())?;
+        opts.pipe = pipe.unwrap_or(hw::Pipelining::FAST);
+        family
+            .iter()
+            .map(|c| hw::Design::of_config(c, opts.pipe))
+            .collect::<Result<Vec<_>>>()?
+    } else {
+        let mut d = hw::Design::from_params(a.name.as_deref().unwrap_or("cs16"), &a.param)?;
+        if let Some(p) = pipe {
+            for (k, v) in p.params() {
+                d.params.insert(k.to_string(), v.to_string());
+            }
+        }
+        vec![d]
+    };
+    if let Some(f) = a.freq {
+        if !(f.is_finite() && f > 0.0 && f <= 2000.0) {
+            return Err(Error::Input(format!(
+                "--freq: {f} is not a clock target in MHz (0 < f <= 2000)"
+            )));
+        }
+        opts.freq_mhz = Some(f);
+    }
+    if let Some(s) = a.seed {
+        opts.first_seed = s;
+    }
     if let Some(j) = a.jobs {
         if j == 0 {
             return Err(Error::Input("--jobs must be at least 1".into()));
         }
         opts.jobs = j;
     }
+    if !(1..=64).contains(&a.seeds) {
+        return Err(Error::Input(format!(
+            "--seeds: {} is not a seed count 1..=64",
+            a.seeds
+        )));
+    }
+    opts.seeds = a.seeds;
     if let Some(r) = a.rtl {
         opts.rtl_dir = r;
     }
@@ -62,7 +115,9 @@ pub fn run(a: HwArgs) -> Result<i32> {
     } else if let Some(c) = a.cache {
         opts.cache_dir = Some(c);
     }
-    let results = hw::run_family(&family, target, &opts)?;
+    let results = hw::run_designs(&design, &[target], &opts)
+        .pop()
+        .expect("one target")?;
     hw::write_outputs(&a.out, target, &results)?;
     let cached = results.iter().filter(|r| r.cached).count();
     errln!(

@@ -1,6 +1,6 @@
 //! `glint merge`: combine shard outputs into the report a single run gives.
 
-use super::sweep::{write_outputs, STATE_FILE};
+use super::sweep::{write_outputs, HW_LOGS, STATE_FILE};
 use clap::Args;
 use glint::sweep::{self, Shard, State};
 use glint::{Error, Result};
@@ -15,11 +15,11 @@ pub struct MergeArgs {
     /// Output directory of the merged report.
     #[arg(long)]
     out: PathBuf,
-    /// Add the hardware columns and cost plots (`glint hw` on iCE40 and ECP5 for every
-    /// config; cached on disk, but a cold run synthesizes every config: minutes).
+    /// The hardware columns and cost plots (`glint hw` on iCE40 and ECP5 for every config,
+    /// cached) even when GLINT_NO_HW is set; they are the default.
     #[arg(long, conflicts_with = "no_hw")]
     hw: bool,
-    /// Without the hardware columns (the default).
+    /// Without the hardware columns (also: env GLINT_NO_HW=1).
     #[arg(long)]
     no_hw: bool,
 }
@@ -36,7 +36,11 @@ pub fn run(a: MergeArgs) -> Result<i32> {
     }
     check_shard_set(&states.iter().map(|s| s.shard).collect::<Vec<_>>())?;
     let merged = sweep::merge(&states)?;
-    write_outputs(&a.out, &merged, t.elapsed().as_secs_f64(), !a.hw)?;
+    let figures = super::hw_wanted(a.hw, a.no_hw).then(|| {
+        let family: Vec<_> = merged.configs.iter().map(|c| c.config.clone()).collect();
+        glint::report::hw_figures(&family, &a.out.join(HW_LOGS))
+    });
+    write_outputs(&a.out, &merged, t.elapsed().as_secs_f64(), figures.as_ref())?;
     outln!("{}", a.out.join("report.md").display());
     Ok(0)
 }

@@ -145,6 +145,32 @@ pub(crate) fn flag(name: &'static str) -> impl Fn(glint::Error) -> glint::Error 
     }
 }
 
+/// Whether `report`, `sweep` and `merge` add the hardware columns: yes by default; `--no-hw`
+/// or the environment variable `GLINT_NO_HW` (any value but empty or `0`) skips them; `--hw`
+/// asks for them whatever `GLINT_NO_HW` says.
+pub(crate) fn hw_wanted(hw: bool, no_hw: bool) -> bool {
+    if no_hw {
+        return false;
+    }
+    hw || !std::env::var("GLINT_NO_HW").is_ok_and(|v| !v.is_empty() && v != "0")
+}
+
+/// The hardware figures of `family` (`glint hw` on iCE40 and ECP5, cached) computed in a
+/// background thread while `work` runs (the sweep), when `wanted`; `None` otherwise.
+pub(crate) fn with_hw_figures<T>(
+    family: &[glint::datapath::Config],
+    logs_dir: &std::path::Path,
+    wanted: bool,
+    work: impl FnOnce() -> glint::Result<T>,
+) -> glint::Result<(T, Option<glint::report::HwFigures>)> {
+    std::thread::scope(|s| {
+        let hw = wanted.then(|| s.spawn(|| glint::report::hw_figures(family, logs_dir)));
+        let r = work();
+        let figures = hw.map(|h| h.join().expect("the hardware thread does not panic"));
+        Ok((r?, figures))
+    })
+}
+
 pub fn main() -> i32 {
     let cli = match Cli::try_parse() {
         Ok(c) => c,

@@ -2,7 +2,7 @@
 //! coefficients, all n), the energy table (paper / exact / safe) and `glint paper`, into one
 //! directory.
 
-use super::sweep::{Bar, STATE_FILE};
+use super::sweep::{Bar, HW_LOGS, STATE_FILE};
 use clap::Args;
 use glint::datapath::Config;
 use glint::format::Round;
@@ -29,11 +29,12 @@ pub struct ReportArgs {
     /// No progress bar.
     #[arg(long)]
     quiet: bool,
-    /// Add the hardware columns and cost plots (`glint hw` on iCE40 and ECP5 for every
-    /// config; cached on disk, but a cold run synthesizes every config: minutes).
+    /// The hardware columns and cost plots (`glint hw` on iCE40 and ECP5 for every config,
+    /// cached, synthesized while the sweep runs) even when GLINT_NO_HW is set; they are the
+    /// default.
     #[arg(long, conflicts_with = "no_hw")]
     hw: bool,
-    /// Without the hardware columns (the default).
+    /// Without the hardware columns (also: env GLINT_NO_HW=1).
     #[arg(long)]
     no_hw: bool,
 }
@@ -52,10 +53,14 @@ pub fn run(a: ReportArgs) -> Result<i32> {
     };
     let total = sweep::chunk_count(&cfgs, &spec, Shard::ALL)?;
     let bar = Bar::new(total, a.quiet);
-    let state = sweep::run(&cfgs, &spec, Shard::ALL, &|k| bar.inc(k))?;
-    bar.finish();
+    let hw = super::hw_wanted(a.hw, a.no_hw);
+    let (state, figures) = super::with_hw_figures(&cfgs, &a.out.join(HW_LOGS), hw, || {
+        let s = sweep::run(&cfgs, &spec, Shard::ALL, &|k| bar.inc(k));
+        bar.finish();
+        s
+    })?;
     let mut report = glint::report::build(&state, true)?;
-    report.add_hw(!a.hw, &a.out.join("hw-logs"));
+    glint::report::finish_hw(&mut report, figures.as_ref());
     report.energy = glint::report::energy_table(&ENERGY_WIDTHS, &rounds)?;
     report.elapsed_s = t.elapsed().as_secs_f64();
     let io = |e| Error::io(&a.out, e);

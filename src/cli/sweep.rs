@@ -51,11 +51,12 @@ pub struct SweepArgs {
     /// No progress bar.
     #[arg(long)]
     quiet: bool,
-    /// Add the hardware columns and cost plots (`glint hw` on iCE40 and ECP5 for every
-    /// config; cached on disk, but a cold run synthesizes every config: minutes).
+    /// The hardware columns and cost plots (`glint hw` on iCE40 and ECP5 for every config,
+    /// cached, synthesized while the sweep runs) even when GLINT_NO_HW is set; they are the
+    /// default.
     #[arg(long, conflicts_with = "no_hw")]
     hw: bool,
-    /// Without the hardware columns (the default).
+    /// Without the hardware columns (also: env GLINT_NO_HW=1).
     #[arg(long)]
     no_hw: bool,
 }
@@ -101,11 +102,19 @@ impl Bar {
     }
 }
 
-/// Write a state, its report and plots into `dir`; `no_hw` skips the hardware columns (else
-/// `glint hw` runs for the family, its logs under `dir/hw-logs`).
-pub fn write_outputs(dir: &Path, state: &State, elapsed: f64, no_hw: bool) -> Result<()> {
+/// The directory of the `glint hw` logs inside an output directory.
+pub const HW_LOGS: &str = "hw-logs";
+
+/// Write a state, its report and plots into `dir`, with the hardware figures `hw` beside the
+/// error (`None`: skipped).
+pub fn write_outputs(
+    dir: &Path,
+    state: &State,
+    elapsed: f64,
+    hw: Option<&glint::report::HwFigures>,
+) -> Result<()> {
     let mut report = glint::report::build(state, true)?;
-    report.add_hw(no_hw, &dir.join("hw-logs"));
+    glint::report::finish_hw(&mut report, hw);
     report.elapsed_s = elapsed;
     glint::report::write(dir, &report).map_err(|e| Error::io(dir, e))?;
     let json = serde_json::to_string(state).expect("serializable");
@@ -144,11 +153,14 @@ pub fn run(a: SweepArgs) -> Result<i32> {
     let cfgs = super::family(&a.config, a.widths.as_deref(), a.rounding.as_deref())?;
     let total = sweep::chunk_count(&cfgs, &spec, shard)?; // builds every config: errors before writing
     let bar = Bar::new(total, a.quiet);
-    let state = sweep::run(&cfgs, &spec, shard, &|k| bar.inc(k))?;
-    bar.finish();
     // a shard's report is partial: the hardware columns come with `glint merge`
-    let no_hw = !a.hw || shard != Shard::ALL;
-    write_outputs(&a.out, &state, t.elapsed().as_secs_f64(), no_hw)?;
+    let hw = super::hw_wanted(a.hw, a.no_hw) && shard == Shard::ALL;
+    let (state, figures) = super::with_hw_figures(&cfgs, &a.out.join(HW_LOGS), hw, || {
+        let s = sweep::run(&cfgs, &spec, shard, &|k| bar.inc(k));
+        bar.finish();
+        s
+    })?;
+    write_outputs(&a.out, &state, t.elapsed().as_secs_f64(), figures.as_ref())?;
     outln!("{}", a.out.join("report.md").display());
     Ok(0)
 }

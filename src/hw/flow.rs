@@ -21,8 +21,24 @@ pub fn freq_mhz(target: Target) -> u32 {
     }
 }
 
-/// The placer seed (fixed, so that a run is reproducible and cacheable).
+/// The first placer seed (fixed, so that a run is reproducible and cacheable). A run with K
+/// seeds (`glint hw --seeds K`) places and routes the same netlist with seeds 1 ..= K.
 pub const SEED: u64 = 1;
+
+/// The seeds of a run with `k` seeds (at least one) from `first` on.
+pub fn seeds(first: u64, k: u32) -> Vec<u64> {
+    (0..u64::from(k.max(1))).map(|i| first + i).collect()
+}
+
+/// The nextpnr log of the `i`-th seed of a run: `nextpnr.log` for the first, then
+/// `nextpnr-seed<S>.log`.
+pub fn pnr_log(i: usize, seed: u64) -> String {
+    if i == 0 {
+        "nextpnr.log".to_string()
+    } else {
+        format!("nextpnr-seed{seed}.log")
+    }
+}
 
 /// The Yosys netlist the FPGA flows write and nextpnr reads (relative to the run directory).
 pub const NETLIST: &str = "netlist.json";
@@ -118,10 +134,11 @@ pub fn yosys_script(
     s
 }
 
-/// The place-and-route command (without the program name), run in the run directory; `None`
+/// The place-and-route command (without the program name) for one clock target (MHz, by
+/// default [`freq_mhz`]) and seed, writing the log `log`, run in the run directory; `None`
 /// for a target without place and route.
-pub fn nextpnr_args(target: Target) -> Option<Vec<String>> {
-    let freq = freq_mhz(target).to_string();
+pub fn nextpnr_args(target: Target, freq_mhz: f64, seed: u64, log: &str) -> Option<Vec<String>> {
+    let freq = freq_mhz.to_string();
     let common = |dev: &[&str]| {
         let mut a: Vec<String> = dev.iter().map(|s| s.to_string()).collect();
         for s in [
@@ -130,10 +147,10 @@ pub fn nextpnr_args(target: Target) -> Option<Vec<String>> {
             "--freq",
             &freq,
             "--seed",
-            &SEED.to_string(),
+            &seed.to_string(),
             "--timing-allow-fail",
             "-l",
-            "nextpnr.log",
+            log,
         ] {
             a.push(s.to_string());
         }
@@ -195,12 +212,15 @@ pub fn lc_resource(target: Target) -> Option<&'static str> {
 /// Transistors per NAND2-equivalent: a static CMOS two-input NAND has four.
 pub const TRANSISTORS_PER_NAND2: f64 = 4.0;
 
-/// The flow's text: everything about it that is not the design (enters the cache key).
-pub fn text(target: Target, script: &str) -> String {
+/// The flow's text: everything about it that is not the design (enters the cache key), for a
+/// run with the given clock target and seeds.
+pub fn text(target: Target, script: &str, freq_mhz: f64, seeds: &[u64]) -> String {
     let mut t = format!("target {}\nyosys script:\n{script}", target.name());
-    if let Some(a) = nextpnr_args(target) {
-        let tool = tools(target)[1].command;
-        t.push_str(&format!("{tool} {}\n", a.join(" ")));
+    for (i, &s) in seeds.iter().enumerate() {
+        if let Some(a) = nextpnr_args(target, freq_mhz, s, &pnr_log(i, s)) {
+            let tool = tools(target)[1].command;
+            t.push_str(&format!("{tool} {}\n", a.join(" ")));
+        }
     }
     t
 }

@@ -65,6 +65,14 @@ pub struct Options {
     pub logs_dir: PathBuf,
     /// The RTL's pipelining (register stages per block).
     pub pipe: Pipelining,
+    /// nextpnr placer seeds per run: `first_seed` .. `first_seed + seeds - 1`, Fmax their
+    /// median (at least 1).
+    pub seeds: u32,
+    /// The first placer seed ([`flow::SEED`](super::flow::SEED) by default).
+    pub first_seed: u64,
+    /// The clock target handed to nextpnr (MHz); `None`: the target's own
+    /// ([`flow::freq_mhz`](super::flow::freq_mhz)).
+    pub freq_mhz: Option<f64>,
 }
 
 /// The reference RTL's pipelining: register stages per block (`PIPE_MUL`, `PIPE_SQ` per
@@ -177,6 +185,9 @@ impl Options {
             jobs: std::thread::available_parallelism().map_or(1, |n| n.get()),
             logs_dir: logs_dir.into(),
             pipe: Pipelining::FAST,
+            seeds: 1,
+            first_seed: super::flow::SEED,
+            freq_mhz: None,
         }
     }
 }
@@ -231,8 +242,17 @@ pub struct HwResult {
     pub utilisation_pct: Option<f64>,
     /// Whether nextpnr placed and routed it (`None` for the generic target).
     pub fits: Option<bool>,
-    /// Post-route Fmax in MHz (when it fits).
+    /// Post-route Fmax in MHz (when it fits): with several placer seeds, their median.
     pub fmax_mhz: Option<f64>,
+    /// The nextpnr seeds of the run, in order (one unless `glint hw --seeds K`).
+    #[serde(default)]
+    pub seeds: Vec<u64>,
+    /// The post-route Fmax of each seed (MHz), in the order of `seeds`.
+    #[serde(default)]
+    pub fmax_mhz_seeds: Vec<f64>,
+    /// The clock target handed to nextpnr (MHz; FPGA targets).
+    #[serde(default)]
+    pub clock_mhz: Option<f64>,
     /// Latency in clock cycles (from the RTL's documentation, see
     /// [`parse::latency`](super::parse::latency)).
     pub latency_cycles: u32,

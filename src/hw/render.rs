@@ -69,11 +69,29 @@ pub fn to_markdown(target: Target, results: &[HwResult]) -> String {
         ];
         s.push_str(&table(&h, &rows));
     } else {
+        let multi = results.iter().any(|r| r.fmax_mhz_seeds.len() > 1);
+        let seeds = results
+            .iter()
+            .map(|r| r.seeds.as_slice())
+            .max_by_key(|s| s.len())
+            .filter(|s| !s.is_empty())
+            .map_or_else(
+                || flow::SEED.to_string(),
+                |s| s.iter().map(u64::to_string).collect::<Vec<_>>().join(", "),
+            );
         s.push_str(&format!(
-            "Yosys + nextpnr, seed {}, clock target {} MHz; Fmax post-route; throughput one \
+            "Yosys + nextpnr, {} {seeds}{}, clock target {} MHz; Fmax post-route; throughput one \
              sample per cycle; pipelining {}.\n\n",
-            flow::SEED,
-            flow::freq_mhz(target),
+            if multi { "placer seeds" } else { "seed" },
+            if multi {
+                " (Fmax: the median over the seeds; each seed's in the last column)"
+            } else {
+                ""
+            },
+            results
+                .iter()
+                .find_map(|r| r.clock_mhz)
+                .unwrap_or_else(|| f64::from(flow::freq_mhz(target))),
             results.first().map_or_else(
                 || "-".to_string(),
                 |r| Pipelining::of_params(&r.params).to_string()
@@ -82,7 +100,7 @@ pub fn to_markdown(target: Target, results: &[HwResult]) -> String {
         let rows: Vec<Vec<String>> = results
             .iter()
             .map(|r| {
-                vec![
+                let mut row = vec![
                     r.config.clone(),
                     opt(r.lut4),
                     opt(r.carry),
@@ -104,10 +122,20 @@ pub fn to_markdown(target: Target, results: &[HwResult]) -> String {
                     opt(r.latency_ns.map(|v| format!("{v:.1}"))),
                     opt(r.throughput_sps.map(|v| format!("{:.2}", v / 1e6))),
                     yes_no(r.cached),
-                ]
+                ];
+                if multi {
+                    row.push(
+                        r.fmax_mhz_seeds
+                            .iter()
+                            .map(|f| format!("{f:.2}"))
+                            .collect::<Vec<_>>()
+                            .join(", "),
+                    );
+                }
+                row
             })
             .collect();
-        let h = [
+        let mut h = vec![
             "config",
             ">LUT4",
             ">carry",
@@ -123,6 +151,9 @@ pub fn to_markdown(target: Target, results: &[HwResult]) -> String {
             ">Msamples/s",
             "cached",
         ];
+        if multi {
+            h.push("Fmax per seed (MHz)");
+        }
         s.push_str(&table(&h, &rows));
     }
     if let Some(r) = results.first() {

@@ -2,6 +2,7 @@
 //! and the recommendation (the cheapest config of the family that meets each target).
 
 use super::{ConfigReport, Report};
+use crate::datapath::Config;
 use crate::hw::{self, HwResult, Options, Target};
 use serde::Serialize;
 use std::path::Path;
@@ -36,30 +37,74 @@ impl HwCost {
     }
 }
 
-/// Run `glint::hw` (parallel, cached) for every config of `r` on [`TARGETS`] and put the
-/// figures beside each config's error. A target whose tools are missing or whose run fails
-/// leaves its columns empty and a note (with the install command) in `r.hw_notes`.
-pub fn attach(r: &mut Report, logs_dir: &Path) {
-    let family: Vec<_> = r.configs.iter().map(|c| c.config.clone()).collect();
+/// The hardware figures of a family on [`TARGETS`]: per target its results, or why there are
+/// none (tools missing, a run that failed).
+#[derive(Debug, Clone)]
+pub struct Figures {
+    per_target: Vec<(Target, std::result::Result<Vec<HwResult>, String>)>,
+}
+
+/// Run `glint::hw` (cached; every run of both targets in one pool of one worker per core, the
+/// longest first) for every config of `family` on [`TARGETS`], logs under `logs_dir`. Needs no
+/// report, so it can run while the sweep does.
+pub fn compute(family: &[Config], logs_dir: &Path) -> Figures {
     let opts = Options::new(logs_dir);
-    for c in &mut r.configs {
-        c.hw = Some(HwCost::default());
-    }
-    for target in TARGETS {
-        let res = hw::tools_installed(target).and_then(|()| hw::run_family(&family, target, &opts));
-        match res {
-            Ok(results) => {
-                for (c, h) in r.configs.iter_mut().zip(&results) {
-                    fill(c.hw.as_mut().expect("set above"), target, h);
+    let per_target = TARGETS
+        .into_iter()
+        .zip(hw::run_targets(family, &TARGETS, &opts))
+        .map(|(t, r)| (t, r.map_err(|e| e.to_string())))
+        .collect();
+    Figures { per_target }
+}
+
+/// Put `figures` beside each config's error (matched by name) and recompute the
+/// recommendation; `None` (`--no-hw`) notes that the columns were skipped. A target without
+/// figures leaves its columns empty and a note saying why, with the install command.
+pub fn finish(r: &mut Report, figures: Option<&Figures>) {
+    match figures {
+        None => r.hw_notes.push(
+            "hardware columns skipped (--no-hw or GLINT_NO_HW; without it glint hw runs on \
+             iCE40 and ECP5 for every config, cached)"
+                .into(),
+        ),
+        Some(f) => {
+            for c in &mut r.configs {
+                c.hw = Some(HwCost::default());
+            }
+            for (target, res) in &f.per_target {
+                match res {
+                    Ok(results) => {
+                        for c in &mut r.configs {
+                            if let Some(h) = results.iter().find(|h| h.config == c.name) {
+                                fill(c.hw.as_mut().expect("set above"), *target, h);
+                            }
+                        }
+                        if let Some(h) = results.first() {
+                            r.hw_notes.push(format!(
+                                "{}: Yosys + nextpnr, placer seed {}, pipelining {} (see docs/hw.md)",
+                                target.name(),
+                                h.seeds.first().copied().unwrap_or(hw::flow::SEED),
+                                hw::Pipelining::of_params(&h.params)
+                            ));
+                        }
+                    }
+                    Err(e) => r.hw_notes.push(format!(
+                        "{}: no figures ({e}); install: {}",
+                        target.name(),
+                        hw::install_hint(*target)
+                    )),
                 }
             }
-            Err(e) => r.hw_notes.push(format!(
-                "{}: no figures ({e}); install: {}",
-                target.name(),
-                hw::install_hint(target)
-            )),
         }
     }
+    r.recommendations = recommend(r);
+}
+
+/// [`compute`] for the configs of `r`, then [`finish`].
+pub fn attach(r: &mut Report, logs_dir: &Path) {
+    let family: Vec<_> = r.configs.iter().map(|c| c.config.clone()).collect();
+    let f = compute(&family, logs_dir);
+    finish(r, Some(&f));
 }
 
 fn fill(c: &mut HwCost, target: Target, h: &HwResult) {

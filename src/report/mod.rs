@@ -11,7 +11,10 @@ mod markdown;
 mod svg;
 
 pub use attribution::{Attribution, AttributionReport, AttributionTarget};
-pub use cost::{attach as attach_hw, recommend, HwCost, Recommendation, TARGETS as HW_TARGETS};
+pub use cost::{
+    attach as attach_hw, compute as hw_figures, finish as finish_hw, recommend,
+    Figures as HwFigures, HwCost, Recommendation, TARGETS as HW_TARGETS,
+};
 
 use crate::datapath::{albedo_of_sum, CoefSource, Config, Pipeline, N_MIN};
 use crate::format::Round;
@@ -379,15 +382,13 @@ pub fn energy_table(widths: &[u32], roundings: &[Round]) -> crate::Result<Vec<En
 
 impl Report {
     /// Run `glint::hw` for the configs (see [`attach_hw`]) and recompute the recommendation
-    /// by iCE40 LUT4; `skip` (`--no-hw`) only notes that the columns were not asked for.
+    /// by iCE40 LUT4; `skip` (`--no-hw`) only notes that the columns were skipped.
     pub fn add_hw(&mut self, skip: bool, logs_dir: &Path) {
         if skip {
-            self.hw_notes
-                .push("hardware columns not asked for (add --hw: glint hw on iCE40 and ECP5 for every config, cached)".into());
+            cost::finish(self, None);
         } else {
             attach_hw(self, logs_dir);
         }
-        self.recommendations = recommend(self);
     }
 
     /// The JSON text.

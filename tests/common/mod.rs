@@ -7,10 +7,12 @@ use glint::reference::Model;
 use proptest::prelude::*;
 use std::process::Command;
 
-/// Run the `glint` binary: (exit status, stdout, stderr).
+/// Run the `glint` binary: (exit status, stdout, stderr). `GLINT_NO_HW` is set, so a
+/// `sweep`, `merge` or `report` does not synthesize (the hardware tests run `glint` without it).
 pub fn glint(args: &[&str]) -> (i32, String, String) {
     let o = Command::new(env!("CARGO_BIN_EXE_glint"))
         .args(args)
+        .env("GLINT_NO_HW", "1")
         .output()
         .expect("run glint");
     (
