@@ -10,6 +10,9 @@
 #   git worktree add /tmp/old HEAD~3 && (cd /tmp/old && cargo build --release)
 #   cargo build --release && scripts/same-outputs.sh /tmp/old/target/release/glint target/release/glint
 set -euo pipefail
+# The battery compares the datapath's outputs; the report's hardware columns (on by default
+# since glint hw runs in the report) would synthesize every config: left out.
+export GLINT_NO_HW=1
 old=$(realpath "$1")
 new=$(realpath "$2")
 work=${3:-$(mktemp -d)}
