@@ -13,6 +13,7 @@ fn tmp(name: &str) -> PathBuf {
 /// `glint sweep ARGS --out d`, which must succeed.
 fn sweep(d: &Path, args: &[&str]) {
     let o = Command::new(env!("CARGO_BIN_EXE_glint"))
+        .env("GLINT_NO_HW", "1")
         .arg("sweep")
         .args(args)
         .arg("--out")
@@ -27,6 +28,7 @@ fn run_line(dir: &Path, line: &str) -> serde_json::Value {
     let mut words = line.split_whitespace();
     assert_eq!(words.next(), Some("glint"), "{line}");
     let o = Command::new(env!("CARGO_BIN_EXE_glint"))
+        .env("GLINT_NO_HW", "1")
         .args(words)
         .arg("--json")
         .current_dir(dir)
@@ -157,7 +159,7 @@ fn qn_presets_replay_and_headline_has_effective_bits_and_recommendation() {
     }
     let md = std::fs::read_to_string(d.join("report.md")).unwrap();
     assert!(md.contains("eff. bits vs cs_16") && md.contains("## Recommendation"));
-    assert!(md.contains("hardware columns not asked for (add --hw"));
+    assert!(md.contains("hardware columns skipped (--no-hw"), "{md}");
 }
 
 #[test]
@@ -248,6 +250,7 @@ fn bad_vary_is_one_line_naming_the_key_and_what_is_allowed() {
     ] {
         let d = tmp("badvary");
         let o = Command::new(env!("CARGO_BIN_EXE_glint"))
+            .env("GLINT_NO_HW", "1")
             .args(["sweep", "--config", "q16", "--vary", arg, "--quiet", "--out"])
             .arg(&d)
             .output()

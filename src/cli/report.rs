@@ -2,7 +2,7 @@
 //! q24 × trunc, half-even, Phong, paper coefficients, all n), the energy table (paper / exact
 //! / safe) and `glint paper`, into one directory.
 
-use super::sweep::STATE_FILE;
+use super::sweep::{HW_LOGS, STATE_FILE};
 use clap::Args;
 use glint::datapath::{N_MAX, N_MIN};
 use glint::progress::Progress;
@@ -24,11 +24,12 @@ pub struct ReportArgs {
     /// No progress (a bar on a terminal, else a line every 10 s).
     #[arg(long)]
     quiet: bool,
-    /// Add the hardware columns and cost plots (`glint hw` on iCE40 and ECP5 for every
-    /// config; cached on disk, but a cold run synthesizes every config: minutes).
+    /// The hardware columns and cost plots (`glint hw` on iCE40 and ECP5 for every config,
+    /// cached, synthesized while the sweep runs) even when GLINT_NO_HW is set; they are the
+    /// default.
     #[arg(long, conflicts_with = "no_hw")]
     hw: bool,
-    /// Without the hardware columns (the default).
+    /// Without the hardware columns (also: env GLINT_NO_HW=1).
     #[arg(long)]
     no_hw: bool,
 }
@@ -48,10 +49,14 @@ pub fn run(a: ReportArgs) -> Result<i32> {
     };
     let total = sweep::chunk_count(&cfgs, &spec, Shard::ALL)?;
     let bar = Progress::new("glint report", "chunks", total, a.quiet);
-    let state = sweep::run(&cfgs, &spec, Shard::ALL, &|k| bar.inc(k))?;
-    bar.finish();
+    let hw = super::hw_wanted(a.hw, a.no_hw);
+    let (state, figures) = super::with_hw_figures(&cfgs, &a.out.join(HW_LOGS), hw, || {
+        let s = sweep::run(&cfgs, &spec, Shard::ALL, &|k| bar.inc(k));
+        bar.finish();
+        s
+    })?;
     let mut report = glint::report::build(&state, true)?;
-    report.add_hw(!a.hw, &a.out.join("hw-logs"));
+    glint::report::finish_hw(&mut report, figures.as_ref());
     let (widths, rounds) = glint::report::energy_axes(&cfgs);
     report.energy = glint::report::energy_table(&widths, &rounds)?;
     report.paper_markdown = Some(glint::paper::reproduce().to_markdown());
