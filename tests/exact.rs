@@ -558,3 +558,152 @@ fn reference_dispatch_and_eval_report() {
     let err = glint::exact::sample_exact(&p, 65000, 2000, Some(1)).unwrap_err();
     assert!(err.to_string().contains("out of range"), "{err}");
 }
+
+/// `glint` run as a subprocess: (exit status, stdout, stderr).
+fn glint_cli(args: &[&str]) -> (i32, String, String) {
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_glint"))
+        .args(args)
+        .output()
+        .expect("run glint");
+    (
+        o.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&o.stdout).into_owned(),
+        String::from_utf8_lossy(&o.stderr).into_owned(),
+    )
+}
+
+/// An exact value `num · 2^e` as the reduced fraction the CLI prints (`INT` or `ODD/2^S`),
+/// by plain big-integer arithmetic (no `glint::exact`).
+fn fraction_string(mut num: BigInt, mut e: i64) -> String {
+    if num == BigInt::from(0) {
+        return "0".into();
+    }
+    while &num % 2 == BigInt::from(0) {
+        num /= 2;
+        e += 1;
+    }
+    if e >= 0 {
+        (num << e as u64).to_string()
+    } else {
+        format!("{num}/2^{}", -e)
+    }
+}
+
+/// `|num·2^e − M·10^P| ≤ ½·10^P` for the printed `M·10^P`, by big integers.
+fn decimal_within_half_unit(num: &BigInt, e: i64, printed: &str) -> bool {
+    let (m, p) = parse_sci(printed);
+    let ten = BigInt::from(10);
+    let (sb, sp) = ((-e).max(0) as u64, (-p).max(0) as u32);
+    let lhs = (num << (e.max(0) as u64)) * ten.pow(sp);
+    let rhs = (&m * ten.pow(p.max(0) as u32)) << sb;
+    let unit = ten.pow(p.max(0) as u32) << sb;
+    let d2: BigInt = (lhs - rhs) * 2;
+    d2.magnitude() <= unit.magnitude()
+}
+
+/// The exact error `raw − c · ref · 2^frac` as `(num, e)` with value `num · 2^e`, where the
+/// reference is `r_num / 2^r_den` and `c` an f64 (its exact binary value), all by big
+/// integers here.
+fn independent_error(raw: u128, frac: u32, c: f64, r_num: &BigInt, r_den: u64) -> (BigInt, i64) {
+    // c = cm · 2^ce exactly
+    let bits = c.to_bits();
+    let be = ((bits >> 52) & 0x7ff) as i64;
+    let (cm, ce) = if be == 0 {
+        (bits & ((1 << 52) - 1), -1074)
+    } else {
+        ((bits & ((1 << 52) - 1)) | (1 << 52), be - 1075)
+    };
+    // second term: cm · r_num · 2^(ce − r_den + frac)
+    let t = ce - r_den as i64 + frac as i64;
+    let z = t.min(0);
+    let num = (BigInt::from(raw) << (-z) as u64) - ((BigInt::from(cm) * r_num) << (t - z) as u64);
+    (num, z)
+}
+
+#[test]
+fn eval_exact_against_independent_integers() {
+    // (config, n, x code): q16 at the lit end, q48 near x = 1 (x^n has tens of thousands of
+    // bits), q24 past the clamp edge (cs_16 = 0 exactly), q12 at x = 1
+    let cases: [(&str, u32, u64); 4] = [
+        ("q16", 300, 0xfd71),
+        ("q48-half-even", 1023, (1u64 << 48) - 123_456_789),
+        ("q24-ceil", 1024, (1u64 << 24) - (1 << 21)),
+        ("q12", 17, 1 << 12),
+    ];
+    for (cfg, n, k) in cases {
+        let xb = format!("{k:#x}");
+        let ns = n.to_string();
+        let args = [
+            "eval", "--config", cfg, "--n", &ns, "--x-bits", &xb, "--exact",
+        ];
+        let (code, out, err) = glint_cli(&[&args[..], &["--json"]].concat());
+        assert_eq!(code, 0, "{err}");
+        let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+        let f: u32 = cfg[1..3].trim_end_matches('-').parse().unwrap();
+        let hex = |s: &serde_json::Value| {
+            u128::from_str_radix(s.as_str().unwrap().trim_start_matches("0x"), 16).unwrap()
+        };
+        // the raw values from the stage table (the model), not from the exact section
+        let stages = v["stages"].as_array().unwrap();
+        let lobe = hex(&stages.iter().find(|s| s["name"] == "sq4").unwrap()["bits"]);
+        let out_raw = hex(&stages.last().unwrap()["bits"]);
+        assert_eq!(hex(&v["lobe"]["bits"]), lobe);
+        // the references as integers over powers of two
+        let one = 1i128 << f;
+        let b = 16 * one - n as i128 * (one - k as i128);
+        let cs = if b > 0 {
+            BigInt::from(b).pow(16)
+        } else {
+            BigInt::from(0)
+        };
+        let cs_den = 16 * (f as u64 + 4);
+        let xn = BigInt::from(k).pow(n);
+        let xn_den = (f * n) as u64;
+        let coef = glint::datapath::coef_f64(CoefSource::Paper, Model::Phong, n as f64);
+        let ex = &v["exact"];
+        for (target, raw, c) in [("lobe", lobe, 1.0), ("out", out_raw, coef)] {
+            // every preset here has frac F at the lobe and at the output
+            for (rname, r, den) in [("cs16", &cs, cs_den), ("cos_n", &xn, xn_den)] {
+                let (num, e) = independent_error(raw, f, c, r, den);
+                let got = &ex[target][rname];
+                let what = format!("{cfg} n={n} x={xb} {target} vs {rname}");
+                assert_eq!(
+                    got["lsb"].as_str().unwrap(),
+                    fraction_string(num.clone(), e),
+                    "{what}"
+                );
+                let dec = got["decimal"].as_str().unwrap();
+                if num == BigInt::from(0) {
+                    assert_eq!(dec, "0", "{what}");
+                } else {
+                    let digits = dec.split('e').next().unwrap().replace(['-', '.'], "");
+                    assert_eq!(digits.len(), 30, "{what}: {dec}");
+                    assert!(decimal_within_half_unit(&num, e, dec), "{what}: {dec}");
+                }
+                // the class from the same integers: |e| ≤ ½ and |e| < 1
+                let mag = num.magnitude().clone();
+                let half_ok = if e >= 0 {
+                    mag.bits() == 0
+                } else {
+                    (mag << 1u32) <= (num_bigint::BigUint::from(1u32) << (-e) as u64)
+                };
+                assert_eq!(got["class"]["exact"].as_bool().unwrap(), half_ok, "{what}");
+            }
+        }
+        // the text form prints the same decimals and fractions
+        let (code, text, err) = glint_cli(&args);
+        assert_eq!(code, 0, "{err}");
+        for t in ["lobe", "out"] {
+            let d = ex[t]["cs16"]["decimal"].as_str().unwrap();
+            assert!(text.contains(&format!("vs cs16   error {d} LSB")), "{text}");
+            let d = ex[t]["cos_n"]["decimal"].as_str().unwrap();
+            assert!(text.contains(&format!("vs cos^n  error {d} LSB")), "{text}");
+        }
+    }
+    // bad input with --exact: one line, exit 2
+    let (code, out, err) = glint_cli(&[
+        "eval", "--config", "q8", "--n", "300", "--x-bits", "0x101", "--exact",
+    ]);
+    assert_eq!(code, 2, "{out}");
+    assert_eq!(err.trim().lines().count(), 1, "{err}");
+}

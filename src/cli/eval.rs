@@ -3,6 +3,7 @@
 use super::flag;
 use clap::Args;
 use glint::datapath::{quantize_unit, Config, Explain, Pipeline, N_MAX, N_MIN};
+use glint::exact::sample_exact;
 use glint::{Error, Result};
 
 #[derive(Args)]
@@ -29,6 +30,10 @@ pub struct EvalArgs {
     /// Print JSON instead of a table.
     #[arg(long)]
     json: bool,
+    /// Also print the exact errors of the lobe and the output against cs_16 and x^n (LSBs,
+    /// as a reduced fraction num/2^s and in decimal), and how the f64 figures fare.
+    #[arg(long)]
+    exact: bool,
 }
 
 fn parse_code(s: &str, what: &str) -> Result<u64> {
@@ -58,13 +63,28 @@ pub fn run(a: EvalArgs) -> Result<i32> {
     };
     let nl = p.nl_code(a.nl).map_err(flag("--nl"))?;
     let e = Explain::new(&p, x, a.n, nl)?;
+    let exact = if a.exact {
+        Some(sample_exact(&p, x, a.n, nl)?)
+    } else {
+        None
+    };
     if a.json {
+        let mut v = serde_json::to_value(&e).expect("serializable");
+        if let (Some(x), serde_json::Value::Object(m)) = (&exact, &mut v) {
+            m.insert(
+                "exact".into(),
+                serde_json::to_value(x).expect("serializable"),
+            );
+        }
         outln!(
             "{}",
-            serde_json::to_string_pretty(&e).expect("serializable")
+            serde_json::to_string_pretty(&v).expect("serializable")
         );
     } else {
         out!("{}", e.to_text());
+        if let Some(x) = &exact {
+            out!("\n{x}");
+        }
     }
     Ok(0)
 }
