@@ -237,9 +237,12 @@ fn hard_cases_cover_corners_and_clamp_edges() {
 }
 
 #[test]
-fn safe_coefficient_is_refused_beyond_its_grid_limit() {
-    let c = Config::uniform("s", 24, Round::Trunc, Model::Phong, CoefSource::Safe);
-    let e = Pipeline::new(&c).unwrap_err().to_string();
-    assert!(e.contains("safe") && e.contains("input.frac <= 20"), "{e}");
-    assert!(!e.contains('\n'));
+fn safe_coefficient_builds_at_every_width() {
+    // wider than the exact grid sums: the constants come from the analytic bound
+    // (tests/stability.rs checks their reflectance)
+    for f in [17, 24, 48] {
+        let c = Config::uniform("s", f, Round::Trunc, Model::Phong, CoefSource::Safe);
+        let p = Pipeline::new(&c).unwrap();
+        assert!(p.coef().unwrap().coef.raw(1024) > 0);
+    }
 }

@@ -129,9 +129,10 @@ pub(super) fn build(chain: &Pipeline, cfg: &Config) -> Result<Coefficient> {
     })
 }
 
-/// The widest input for which the `safe` constants are derived (from every lit input code ×
-/// every n: about 66·2^F evaluations of the scalar model).
-pub const SAFE_MAX_INPUT_FRAC: u32 = 20;
+/// The widest input for which the `safe` constants come from the exact grid sums (every lit
+/// input code × every n: about 66·2^F evaluations of the scalar model, 0.1 s at 16 bits);
+/// wider inputs take them from the analytic bound ([`safe_bound_targets`]).
+pub const SAFE_EXHAUSTIVE_MAX_FRAC: u32 = 16;
 
 /// The `safe` constants `(A_raw, B_raw)` with `frac` fraction bits, from the lobe chain
 /// `chain` of the normalized config `cfg`.
@@ -142,42 +143,152 @@ pub const SAFE_MAX_INPUT_FRAC: u32 = 20;
 /// the output rounding (0 for `trunc`, 1 LSB for `ceil`, ½ LSB for the nearest modes);
 /// saturation only lowers outputs. Then the output's reflectance is at most
 /// `c(n)·L(n) + U(n)`, which is ≤ 1 whenever `c(n) ≤ t(n) = (1 − U(n))/L(n)`.
-/// The line `A·n + B` is the best of two candidates that stay below t(n) for every n (the
-/// paper's line scaled down, and the least-squares line through t(n) shifted down), i.e.
-/// the one whose smallest ratio to t(n) is largest; A and B are then rounded down, which
-/// only lowers c(n). The result is exact for the grid, not an estimate: it is checked
-/// against the bit-accurate outputs by the sweep tests.
+/// Up to [`SAFE_EXHAUSTIVE_MAX_FRAC`] input bits L and U are the exact grid sums; above,
+/// upper bounds of them from the lobe's analytic error bound (`docs/exactness.md`, "The
+/// `safe` coefficient at any width"), which cost a few thousand evaluations whatever the
+/// width. The line `A·n + B` is the best of two candidates that stay below t(n) for every n
+/// (the paper's line scaled down, and the least-squares line through t(n) shifted down),
+/// i.e. the one whose smallest ratio to t(n) is largest; A and B are then rounded down,
+/// which only lowers c(n).
 fn safe_constants(chain: &Pipeline, cfg: &Config, frac: u32) -> Result<(u128, u128)> {
-    if cfg.input.frac > SAFE_MAX_INPUT_FRAC {
-        return Err(Error::config(
-            &cfg.name,
-            format!(
-                "coef \"safe\" needs input.frac <= {SAFE_MAX_INPUT_FRAC} (its constants come from the exhaustive input grid; input.frac is {}); use \"exact\" or \"paper\"",
-                cfg.input.frac
-            ),
-        ));
-    }
-    let target = safe_targets(chain, cfg, frac);
+    let target = if cfg.input.frac <= SAFE_EXHAUSTIVE_MAX_FRAC {
+        safe_targets(chain, cfg, frac)
+    } else {
+        safe_bound_targets(chain, cfg, frac)
+    };
     let (a, b) = best_line_below(reference::paper_linear(cfg.model), &target);
     let q = |v: f64| (v.max(0.0) * (frac as f64).exp2()).floor() as u128;
     Ok((q(a), q(b)))
 }
 
+/// The largest upward error of the coefficient multiply's rounding (real units).
+fn upward_rounding(chain: &Pipeline, cfg: &Config, frac: u32) -> f64 {
+    let cm = cfg.coef_mul.expect("coef_mul present");
+    let s = (chain.out_format().frac + frac).saturating_sub(cm.frac);
+    let ulp = (-(cm.frac as f64)).exp2();
+    if s == 0 {
+        return 0.0;
+    }
+    match cm.round {
+        Round::Trunc => 0.0,
+        Round::Ceil => ulp,
+        _ => ulp / 2.0,
+    }
+}
+
+/// The energy weight of a model as a polynomial in x (coefficients of x^0, x^1, …) on
+/// `x ≥ cut`, 0 below `cut` (see [`super::energy_weight`]).
+fn weight_poly(model: Model) -> (&'static [f64], f64) {
+    let c = std::f64::consts::FRAC_1_SQRT_2;
+    match model {
+        Model::Phong | Model::BlinnPhongNdf => (&[1.0], 0.0),
+        Model::PhongModified | Model::BlinnPhongHeightfield => (&[0.0, 1.0], 0.0),
+        Model::BlinnPhong => (&[0.0, 4.0], c),
+        Model::BlinnPhongModified => (&[0.0, -4.0, 0.0, 8.0], c),
+    }
+}
+
+/// Upper bounds of `L(n)` and `U(n)` of [`safe_constants`] for n = 16..=1024, from the
+/// lobe's analytic error bound `E` (plus the N·L rounding), the exact integrals of
+/// `w·cs_16`, and the trapezoid rule's error for a convex non-decreasing integrand; returns
+/// t(n) = (1 − U)/L with a relative margin of 1e-6. Derivation: `docs/exactness.md`.
+fn safe_bound_targets(chain: &Pipeline, cfg: &Config, frac: u32) -> Vec<f64> {
+    let (lu, uu) = safe_bound_sums(chain, cfg, frac);
+    lu.iter()
+        .zip(&uu)
+        .map(|(l, u)| (1.0 - u) / l * (1.0 - 1e-6))
+        .collect()
+}
+
+/// Upper bounds `(L(n), U(n))` of the grid reflectance of the coefficient stage's input and
+/// of the coefficient rounding's upward share, for n = 16..=1024 (see [`safe_bound_targets`]).
+fn safe_bound_sums(chain: &Pipeline, cfg: &Config, frac: u32) -> (Vec<f64>, Vec<f64>) {
+    let (w, cut0) = weight_poly(cfg.model);
+    // the f64 weight's own rounding near the cut (2x² − 1 computed in f64): start earlier
+    let cut = if cut0 > 0.0 { cut0 - 1e-12 } else { 0.0 };
+    let h = (-(chain.f_in as f64)).exp2();
+    let e = chain.lobe_error_bound()
+        + chain
+            .nl
+            .as_ref()
+            .map_or(0.0, |st| super::bound::rounding_error(&st.rq));
+    let u_up = upward_rounding(chain, cfg, frac);
+    let wpoly = |x: f64| w.iter().rev().fold(0.0, |acc, c| acc * x + c);
+    let wpoly_d = |x: f64| {
+        w.iter()
+            .enumerate()
+            .skip(1)
+            .rev()
+            .fold(0.0, |acc, (j, c)| acc * x + j as f64 * c)
+    };
+    // ∫_lo^1 w(x) dx (with the sum of the magnitudes of its terms, for the margin)
+    let int_w = |lo: f64| -> (f64, f64) {
+        let (mut v, mut a) = (0.0, 0.0);
+        for (j, c) in w.iter().enumerate() {
+            let t = c * (1.0 - lo.powi(j as i32 + 1)) / (j as f64 + 1.0);
+            v += t;
+            a += t.abs();
+        }
+        (v, a)
+    };
+    let w1 = wpoly(1.0);
+    let wrel = 1.0 + 8.0 * f64::EPSILON; // the f64 weight's relative error, and more
+    let wabs = (-(super::energy::ENERGY_WEIGHT_FRAC as f64 + 1.0)).exp2(); // its rounding
+    let two_pi = 2.0 * std::f64::consts::PI;
+    (N_MIN..=N_MAX)
+        .map(|n| {
+            let nf = n as f64;
+            let len = 16.0 / nf; // the lit length L: cs_16 = ((x − a)/L)^16 on [a, 1]
+            let a = 1.0 - len;
+            // I_g = ∫ w·cs_16 = L Σ_j w_j Σ_i C(j,i) a^(j−i) L^i (1 − t0^(17+i))/(17+i)
+            let t0 = ((cut - a) / len).max(0.0);
+            let (mut ig, mut ia) = (0.0, 0.0);
+            for (j, c) in w.iter().enumerate() {
+                let mut binom = 1.0;
+                for i in 0..=j {
+                    let p = 17 + i as i32;
+                    let t = c
+                        * binom
+                        * a.powi((j - i) as i32)
+                        * len.powi(i as i32)
+                        * (1.0 - t0.powi(p))
+                        / p as f64;
+                    ig += t;
+                    ia += t.abs();
+                    binom = binom * (j - i) as f64 / (i as f64 + 1.0);
+                }
+            }
+            ig *= len;
+            ia *= len;
+            let ig = ig + ia * 1e-12 + w1 * 1e-11; // f64 evaluation and the cut's strip
+                                                   // trapezoid of the convex, non-decreasing g = w·cs_16: ≤ I + h²/8·g'(1), plus
+                                                   // (for a weight that jumps at the cut) half a cell of g just above the cut
+            let g1 = wpoly_d(1.0) + w1 * nf;
+            let jump = if cut0 > 0.0 {
+                let x = (cut0 + h).min(1.0);
+                let b = (1.0 - nf / 16.0 * (1.0 - x)).max(0.0);
+                h / 2.0 * wpoly(x) * b.powi(16) * 1.000_001
+            } else {
+                0.0
+            };
+            let tg = ig + h * h / 8.0 * g1 + jump;
+            let tf = len / 17.0 + h * h / 8.0 * nf;
+            // the datapath's lit codes: x ≥ x_lit; Σ_lit h/2·2^−F·w ≤ ∫_{x_lit}^1 w + h·w(1)
+            let x_lit = chain.first_lit(n) as f64 * h;
+            let (iw, iwa) = int_w(x_lit.max(cut));
+            let wl = iw + iwa * 1e-12 + h * w1;
+            let lit = 1.0 - x_lit + h;
+            let l = two_pi * (wrel * (tg + e * wl) + wabs * (tf + e * lit)) * 1.000_000_001;
+            let u = two_pi * u_up * (wrel * wl + wabs * lit) * 1.000_000_001;
+            (l, u)
+        })
+        .unzip()
+}
+
 /// t(n) of [`safe_constants`] for n = 16..=1024 (with a relative margin of 1e-9).
 fn safe_targets(chain: &Pipeline, cfg: &Config, frac: u32) -> Vec<f64> {
-    let cm = cfg.coef_mul.expect("coef_mul present");
     let pre_frac = chain.out_format().frac;
-    let s = (pre_frac + frac).saturating_sub(cm.frac);
-    let ulp = (-(cm.frac as f64)).exp2();
-    let u_up = if s == 0 {
-        0.0
-    } else {
-        match cm.round {
-            Round::Trunc => 0.0,
-            Round::Ceil => ulp,
-            _ => ulp / 2.0,
-        }
-    };
+    let u_up = upward_rounding(chain, cfg, frac);
     let cell = (-((chain.f_in + 1) as f64)).exp2() * (-(ENERGY_WEIGHT_FRAC as f64)).exp2();
     let pre_ulp = (-(pre_frac as f64)).exp2();
     let two_pi = 2.0 * std::f64::consts::PI;

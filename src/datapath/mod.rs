@@ -15,7 +15,7 @@ mod pipeline;
 pub mod stage;
 
 pub use bound::{rounding_error, truncation_error};
-pub use coef::{coef_f64, CoefForm, Coefficient, N_COUNT, N_MAX, N_MIN, SAFE_MAX_INPUT_FRAC};
+pub use coef::{coef_f64, CoefForm, Coefficient, N_COUNT, N_MAX, N_MIN, SAFE_EXHAUSTIVE_MAX_FRAC};
 pub use config::{
     parse_json, CoefMulSpec, CoefSource, Compensation, Config, InputSpec, NlSpec, StageSpec,
     MAX_TRUNCATE, PRESETS,
