@@ -508,7 +508,24 @@ fn replicas_match_the_sweep() {
                     t.out as f64 - c * r * (p.out_format().frac as f64).exp2()
                 }
             };
-            assert_eq!(e.to_bits(), am.err_lsb.to_bits(), "{stat:?} argmax {am:?}");
+            // the sweep's maxima are rechecked exactly: its argmax error is the exact error
+            // rounded, and the replica's f64 error lies within the proven bound of it
+            let s = Sample {
+                x: am.x,
+                n,
+                nl: None,
+            };
+            let exact = exact_error(&p, &s, stat).unwrap().to_f64();
+            assert_eq!(
+                exact.to_bits(),
+                am.err_lsb.to_bits(),
+                "{stat:?} argmax {am:?}"
+            );
+            let b = glint::exact::measured_error_bound(&p, &s, stat, form, e);
+            assert!(
+                (e - exact).abs() <= b,
+                "{stat:?} argmax {am:?}: f64 {e} vs exact {exact}"
+            );
         }
         // and the exact counts of the whole sweep equal the f64 ones at these widths
         for n in n_lo..=n_hi {
@@ -706,4 +723,75 @@ fn eval_exact_against_independent_integers() {
     ]);
     assert_eq!(code, 2, "{out}");
     assert_eq!(err.trim().lines().count(), 1, "{err}");
+}
+
+/// A lobe chain from 10 input bits into 48-bit stages and output: the f64 references carry
+/// errors of a good fraction of an output LSB, so f64 maxima can be wrong.
+fn fine_output(model: Model) -> Config {
+    let mut c = Config::uniform("fine", 48, Round::HalfEven, model, CoefSource::Paper);
+    c.input.frac = 10;
+    if let Some(nl) = c.nl.as_mut() {
+        nl.input_frac = 10;
+    }
+    c
+}
+
+#[test]
+fn sweep_maxima_are_exact() {
+    use glint::sweep::{run_config, Mode, Shard, Spec};
+    for model in [Model::Phong, Model::PhongModified] {
+        let c = fine_output(model);
+        let p = Pipeline::new(&c).unwrap();
+        let (n_lo, n_hi) = (16u32, 60u32);
+        let spec = Spec {
+            n_lo,
+            n_hi,
+            mode: Some(Mode::Exhaustive),
+            ..Spec::default()
+        };
+        let r = run_config(&c, &spec, Shard::ALL, &|_| {}).unwrap();
+        assert!(r.exact_checked.max_argmax && !r.exact_checked.counts);
+        // brute force: every sample's exact error (the fast check, itself tested against the
+        // big integers above), and the f64 error the sweep's exhaustive rows form
+        let nl = p.nl().map(|s| 1u64 << s.input_frac);
+        let mut best = [(0.0f64, (0u32, 0u64)); 4];
+        let mut f64_best = [0.0f64; 4];
+        for n in n_lo..=n_hi {
+            for x in 0..=1024u64 {
+                let s = Sample { x, n, nl };
+                for (k, stat) in Stat::ALL.into_iter().enumerate() {
+                    let m = Prepared::new(measured(&p, &s, stat.target).unwrap()).unwrap();
+                    let a = check(&m, stat.reference, x, 10, n).err.abs();
+                    if a > best[k].0 {
+                        best[k] = (a, (n, x));
+                    }
+                    let form = F64Form::sweep(stat.reference, n, n_lo + (n - n_lo) / 64 * 64);
+                    let scale = (m.measured().frac as f64).exp2();
+                    let fac = m.measured().factor.to_f64();
+                    let ef = m.measured().raw as f64 - fac * f64_ref(form, x, 10, n) * scale;
+                    f64_best[k] = f64_best[k].max(ef.abs());
+                }
+            }
+        }
+        let st = [
+            &r.acc.lobe_cs16,
+            &r.acc.lobe_cos_n,
+            &r.acc.out_cs16,
+            &r.acc.out_cos_n,
+        ];
+        let mut differs = 0;
+        for k in 0..4 {
+            let am = st[k].argmax.unwrap();
+            assert_eq!(st[k].max_lsb, best[k].0, "{model} stat {k}");
+            assert_eq!((am.n as u32, am.x), best[k].1, "{model} stat {k}");
+            assert_eq!(am.err_lsb.abs(), best[k].0);
+            differs += (f64_best[k] != best[k].0) as usize;
+            eprintln!(
+                "{model} stat {k}: exact max {:.17e} at n={} x={}, f64 max {:.17e}",
+                best[k].0, best[k].1 .0, best[k].1 .1, f64_best[k]
+            );
+        }
+        // the f64 maxima are not all exact here: the recheck changed something
+        assert!(differs > 0, "{model}: every f64 maximum was already exact");
+    }
 }

@@ -420,13 +420,44 @@ impl Brute {
     }
 }
 
+/// The f64-measured parts of `got` equal the brute force's bit for bit; its maximum and
+/// argument are the exact ones (`sweep` rechecks them): the exact error at the argmax, within
+/// 1e-9 relative of the f64 maximum.
+fn assert_stats_match(
+    got: &sweep::Stats,
+    want: &sweep::Stats,
+    p: &Pipeline,
+    stat: glint::exact::Stat,
+    what: &str,
+) {
+    let strip = |s: &sweep::Stats| sweep::Stats {
+        max_lsb: 0.0,
+        argmax: None,
+        ..s.clone()
+    };
+    assert_eq!(strip(got), strip(want), "{what}");
+    let am = got.argmax.unwrap();
+    let s = glint::exact::Sample {
+        x: am.x,
+        n: am.n as u32,
+        nl: am.nl,
+    };
+    let e = glint::exact::exact_error(p, &s, stat).unwrap().to_f64();
+    assert_eq!((am.err_lsb, got.max_lsb), (e, e.abs()), "{what}: argmax");
+    let tol = 1e-9 * want.max_lsb.max(1.0);
+    assert!((got.max_lsb - want.max_lsb).abs() <= tol, "{what}: max");
+}
+
 /// `got` (an exhaustive sweep of `c` over `n_lo..=n_hi`) against the brute force: every
 /// accumulator equal except the cos^n statistics, which must lie within their bounds.
 fn assert_matches_brute_force(got: &Acc, c: &Config, n_lo: u32, n_hi: u32, name: &str) {
     let b = Brute::new(c);
     let (want, cos) = b.run(n_lo, n_hi);
-    assert_eq!(got.lobe_cs16, want.lobe_cs16, "{name}: lobe vs cs_16");
-    assert_eq!(got.out_cs16, want.out_cs16, "{name}: output vs cs_16");
+    let st = glint::exact::Stat::ALL;
+    let lobe_cs16 = format!("{name}: lobe vs cs_16");
+    assert_stats_match(&got.lobe_cs16, &want.lobe_cs16, &b.p, st[0], &lobe_cs16);
+    let out_cs16 = format!("{name}: output vs cs_16");
+    assert_stats_match(&got.out_cs16, &want.out_cs16, &b.p, st[2], &out_cs16);
     assert_eq!(got.albedo_sum, want.albedo_sum, "{name}: energy sums");
     assert_eq!(
         got.lobe_decreases, want.lobe_decreases,

@@ -50,6 +50,7 @@ impl Report {
         for c in &self.configs {
             let _ = writeln!(s, "{}", summary_row(c));
         }
+        let _ = writeln!(s, "\nEvery maximum error and its argument here is exact{}: the samples whose f64 error lies within the f64 references' proven bound of the maximum were rechecked in exact arithmetic (`docs/exactness.md`); the exact/faithful shares, means and RMS are f64-measured.", if self.configs.iter().all(|c| c.exact_checked.max_argmax) { "" } else { " except for the configs marked `max_argmax: false` in report.json" });
         let _ = writeln!(
             s,
             "\n- **samples**: inputs evaluated; `(all)` every x code × every n, `(sampled)†` stratified \

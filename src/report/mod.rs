@@ -142,6 +142,8 @@ pub struct ConfigReport {
     pub exact_fraction: f64,
     /// Adjacent code pairs at fixed n where the lobe decreases as x increases.
     pub monotonic_violations: u64,
+    /// Which figures the sweep rechecked exactly (`sweep::ExactChecked`).
+    pub exact_checked: crate::sweep::ExactChecked,
     /// The same for the output.
     pub output_monotonic_violations: u64,
     /// Adjacent pairs checked.
@@ -303,6 +305,7 @@ pub fn build(state: &State, timing: bool) -> crate::Result<Report> {
             },
             vs_cs16,
             monotonic_violations: a.lobe_decreases,
+            exact_checked: run.exact_checked,
             output_monotonic_violations: a.out_decreases,
             monotonic_pairs: a.pairs,
             bound,

@@ -9,6 +9,7 @@ use crate::datapath::{energy_weight, N_MIN};
 use crate::kernel::stats::{errors, ErrRow, Row, RowSums, Sample, WIDE_BELOW};
 use crate::kernel::Kernel;
 use crate::reference::Model;
+use std::sync::atomic::Ordering::Relaxed;
 
 /// Kernel storage for exhaustive blocks: u32 when every value fits, else u64.
 pub(super) trait Buf: Sample + Default {
@@ -164,7 +165,7 @@ impl Ctx {
         n: u32,
         skipped: u64,
     ) {
-        let (acc, paths) = (&mut part.acc, &mut part.paths);
+        let (acc, paths, near) = (&mut part.acc, &mut part.paths, &mut part.near);
         let n16 = n as u16;
         let stats = [
             &mut acc.lobe_cs16,
@@ -172,6 +173,20 @@ impl Ctx {
             &mut acc.out_cs16,
             &mut acc.out_cos_n,
         ];
+        // the candidates for the exact maxima (`exact.rs`): rows that can hold one
+        let seen = |k: usize| f64::from_bits(self.seen[k].load(Relaxed));
+        let want: [bool; 4] = std::array::from_fn(|k| near[k].wants(rs.err[k].max_abs(), seen(k)));
+        if want.iter().any(|&w| w) {
+            for i in row.first..row.lobe.len() {
+                let e = errors(row, i);
+                for k in (0..4).filter(|&k| want[k]) {
+                    near[k].offer(e[k], x0 + i as u64, n16, self.nl_one);
+                }
+            }
+            for (k, nr) in near.iter().enumerate() {
+                self.seen[k].fetch_max(nr.max().to_bits(), Relaxed);
+            }
+        }
         for (k, st) in stats.into_iter().enumerate() {
             if rs.err[k].max_abs() < WIDE_BELOW {
                 paths.wide_rows += (rs.err[k].wide_blocks > 0) as u64;

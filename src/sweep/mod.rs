@@ -70,6 +70,7 @@
 //! `plan` (the chunk list, the skip and energy plans), `refs` (the f64 cos^n: [`CosPow`]),
 //! `exhaustive` and `sampled` (the chunks); this file runs them ([`run_config`], [`run`]).
 
+mod exact;
 mod exhaustive;
 mod family;
 mod parse;
@@ -80,6 +81,7 @@ mod spec;
 mod state;
 mod stats;
 
+pub use exact::ExactChecked;
 pub use family::expand;
 pub use parse::{parse_n_range, parse_roundings, parse_widths};
 pub use plan::{BLOCK, EXACT_ENERGY_LIMIT, N_GROUP};
@@ -112,7 +114,10 @@ pub enum SkipPlan {
 
 impl Ctx {
     fn run_chunk(&self, chunk: Chunk) -> Part {
-        let mut part = Part::default();
+        let mut part = Part {
+            near: self.window.map(exact::Near::new),
+            ..Part::default()
+        };
         let fits = self.k.eval_fits_u32();
         match chunk {
             Chunk::Block { lo, hi, n_lo, n_hi } if fits => {
@@ -125,9 +130,9 @@ impl Ctx {
                 let Mode::Sampled { samples, seed } = self.mode else {
                     unreachable!("strata chunks exist only in sampled mode")
                 };
-                self.strata(&mut part.acc, n, samples, seed)
+                self.strata(&mut part, n, samples, seed)
             }
-            Chunk::Hard => self.hard(&mut part.acc),
+            Chunk::Hard => self.hard(&mut part),
         }
         part
     }
@@ -191,6 +196,7 @@ pub fn run_config_with(
 ) -> Result<ConfigRun> {
     let p = Pipeline::new(cfg)?;
     let mut ctx = Ctx::new(&p, spec);
+    ctx.window = ctx.windows();
     if plan == SkipPlan::Never {
         ctx.cut.clear();
     }
@@ -203,12 +209,24 @@ pub fn run_config_with(
         part = ctx.run_range(&chunks, range, &|_| {});
         part.paths.reran_unskipped = true;
     }
+    let a = &mut part.acc;
+    let stats = [
+        &mut a.lobe_cs16,
+        &mut a.lobe_cos_n,
+        &mut a.out_cs16,
+        &mut a.out_cos_n,
+    ];
+    let max_argmax = exact::certify(&ctx, stats, &mut part.near);
     Ok(ConfigRun {
         config: p.config().clone(),
         mode: ctx.mode,
         total_chunks: chunks.len() as u32,
         acc: part.acc,
         paths: part.paths,
+        exact_checked: ExactChecked {
+            max_argmax,
+            counts: false,
+        },
     })
 }
 

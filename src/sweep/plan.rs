@@ -56,6 +56,12 @@ pub(super) struct Ctx {
     /// Exhaustive mode: per n (index n − 16) the codes below which every sample is skipped
     /// and added in bulk (see [`Ctx::with_skip_plan`]); empty: nothing is skipped.
     pub(super) cut: Vec<u64>,
+    /// 2W per statistic for the exact maxima (`exact.rs`; 0 until [`Ctx::windows`] is set).
+    pub(super) window: [f64; 4],
+    /// The largest |error| any chunk has seen so far per statistic (f64 bits; |e| ≥ 0, so
+    /// the bits order like the values): lets every chunk skip rows that cannot hold a
+    /// candidate for the exact maximum. Only a filter: the candidates kept do not depend on it.
+    pub(super) seen: [std::sync::atomic::AtomicU64; 4],
 }
 
 /// What one chunk (or a merge of chunks) produced.
@@ -64,6 +70,8 @@ pub(super) struct Part {
     pub(super) acc: Acc,
     pub(super) skip: Skip,
     pub(super) paths: RowPaths,
+    /// The candidates for the exact maxima, per statistic (`exact.rs`).
+    pub(super) near: [super::exact::Near; 4],
 }
 
 impl Part {
@@ -72,6 +80,9 @@ impl Part {
         self.acc.merge(&o.acc);
         self.skip = self.skip.or(o.skip);
         self.paths.merge(&o.paths);
+        for (a, b) in self.near.iter_mut().zip(&o.near) {
+            a.merge(b);
+        }
         self
     }
 }
@@ -134,6 +145,8 @@ impl Ctx {
             lit: vec![],
             energy_exact: true,
             cut: vec![],
+            window: [0.0; 4],
+            seen: Default::default(),
         }
         .with_energy_plan()
         .with_skip_plan()

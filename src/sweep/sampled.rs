@@ -1,8 +1,9 @@
 //! Sampled chunks: the stratified samples at one n (each with its left neighbour for the
 //! monotonicity pair), the hard cases, and the exact energy sums over the lit grid.
 
+use super::exact::Near;
 use super::exhaustive::{hw_split, Buf};
-use super::plan::Ctx;
+use super::plan::{Ctx, Part};
 use super::refs::cos_n_at;
 use super::state::Acc;
 use crate::datapath::{energy_weight, N_MIN};
@@ -39,7 +40,8 @@ impl Batch {
 impl Ctx {
     /// A strata chunk: `samples / n_count` codes at `n`, one per equal stratum of the code
     /// range (drawn from the SplitMix64 stream of `(seed, n)`), each with its left neighbour.
-    pub(super) fn strata(&self, acc: &mut Acc, n: u32, samples: u64, seed: u64) {
+    pub(super) fn strata(&self, part: &mut Part, n: u32, samples: u64, seed: u64) {
+        let (acc, near) = (&mut part.acc, &mut part.near);
         let inv = 1.0 / self.one as f64;
         let n_count = (self.spec.n_hi - self.spec.n_lo + 1) as u64;
         let codes = self.one + 1;
@@ -67,7 +69,7 @@ impl Ctx {
             let xf = x as f64 * inv;
             let (cs, cosn) = (cs16_f64(a, 1.0 - xf), cos_n_at(xf, n));
             let (lobe, out) = (b.lobe[i], b.out[i]);
-            self.record(acc, x, n, self.nl_one, 1.0, lobe, out, cs, cosn);
+            self.record(acc, near, x, n, self.nl_one, 1.0, lobe, out, cs, cosn);
             asum += out as u128 * energy_weight(self.model, x, self.p.f_in) as u128 * wj;
             if x > 0 {
                 acc.pairs += 1;
@@ -82,7 +84,8 @@ impl Ctx {
 
     /// The hard-cases chunk: [`crate::datapath::Pipeline::hard_cases`] in the n range, at
     /// their own N·L.
-    pub(super) fn hard(&self, acc: &mut Acc) {
+    pub(super) fn hard(&self, part: &mut Part) {
+        let (acc, near) = (&mut part.acc, &mut part.near);
         let inv = 1.0 / self.one as f64;
         let cases: Vec<_> = self
             .p
@@ -110,7 +113,7 @@ impl Ctx {
                 (Some(v), Some(s)) => v as f64 * s,
                 _ => 1.0,
             };
-            self.record(acc, c.x, n, c.nl, nlf, b.lobe[i], b.out[i], cs, cosn);
+            self.record(acc, near, c.x, n, c.nl, nlf, b.lobe[i], b.out[i], cs, cosn);
         }
     }
 
@@ -152,6 +155,7 @@ impl Ctx {
     fn record(
         &self,
         acc: &mut Acc,
+        near: &mut [Near; 4],
         x: u64,
         n: u32,
         nl: Option<u64>,
@@ -165,10 +169,21 @@ impl Ctx {
         let c = self.coef[(n - N_MIN) as usize] * nlf;
         let lf = lobe as f64;
         let of = out as f64;
-        acc.lobe_cs16.add(lf - cs * self.lobe_scale, x, n16, nl);
-        acc.lobe_cos_n.add(lf - cosn * self.lobe_scale, x, n16, nl);
-        acc.out_cs16.add(of - c * cs * self.out_scale, x, n16, nl);
-        acc.out_cos_n
-            .add(of - c * cosn * self.out_scale, x, n16, nl);
+        let e = [
+            lf - cs * self.lobe_scale,
+            lf - cosn * self.lobe_scale,
+            of - c * cs * self.out_scale,
+            of - c * cosn * self.out_scale,
+        ];
+        let stats = [
+            &mut acc.lobe_cs16,
+            &mut acc.lobe_cos_n,
+            &mut acc.out_cs16,
+            &mut acc.out_cos_n,
+        ];
+        for ((st, nr), e) in stats.into_iter().zip(near.iter_mut()).zip(e) {
+            st.add(e, x, n16, nl);
+            nr.offer(e, x, n16, nl);
+        }
     }
 }

@@ -106,6 +106,10 @@ pub struct ConfigRun {
     /// How this process computed them (zero in a state read from a file).
     #[serde(skip)]
     pub paths: RowPaths,
+    /// Which figures were rechecked exactly (`sweep::exact`): the maxima and their
+    /// arguments when every candidate within the f64 references' proven bound was.
+    #[serde(default)]
+    pub exact_checked: super::ExactChecked,
 }
 
 /// Equal results: everything but [`ConfigRun::paths`] (a shard may rerun where the whole
@@ -155,6 +159,7 @@ pub fn merge(states: &[State]) -> Result<State> {
             }
             o.acc.merge(&c.acc);
             o.paths.merge(&c.paths);
+            o.exact_checked.max_argmax &= c.exact_checked.max_argmax;
         }
     }
     for c in &out.configs {

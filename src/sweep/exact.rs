@@ -1,0 +1,199 @@
+//! The maxima made exact: every sample whose f64-measured error could be the exact maximum
+//! (within the proven bounds of `docs/exactness.md`) is kept as a candidate while the sweep
+//! runs ([`Near`]), and at the end of a run the candidates are rechecked exactly
+//! ([`certify`]): each statistic's `max_lsb` and `argmax` become the exact maximum |error|
+//! (rounded to the nearest f64) and its input.
+//!
+//! With `W` a bound on `|e_f64 − e|` over the config's samples (in LSBs, the per-width bound
+//! of each reference, scaled through the coefficient for the output) and `M` the f64
+//! maximum, the exact maximum is at least `M − W − u·M` (the f64 argmax's exact error), and a
+//! sample can reach it only if `|e_f64| ≥ M − 2W − 4u·M` ([`Near::threshold`]). Candidates
+//! are capped at [`CAP`] (the largest kept; if a dropped one reaches the threshold the
+//! statistic stays f64-measured and [`ExactChecked::max_argmax`] is false). The exact and
+//! faithful counts are not rechecked ([`ExactChecked::counts`] is false).
+
+use super::plan::Ctx;
+use super::stats::{ArgMax, Stats};
+use super::N_GROUP;
+use crate::datapath::N_MIN;
+use crate::exact::{check, f64_ref_error_bound, measured, F64Form, Prepared, Sample, Stat, U};
+use serde::{Deserialize, Serialize};
+
+/// The most candidates kept per statistic.
+pub const CAP: usize = 4096;
+
+/// Which figures of a config's run were rechecked exactly.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+pub struct ExactChecked {
+    /// The four maxima and their arguments are exact (every candidate rechecked).
+    pub max_argmax: bool,
+    /// The exact and faithful counts are exact (not done: they are f64-classified).
+    pub counts: bool,
+}
+
+/// The candidates for one statistic's exact maximum (see the module docs).
+#[derive(Debug, Clone, Default)]
+pub(super) struct Near {
+    /// 2W of the module docs.
+    window: f64,
+    /// The running f64 maximum |error|.
+    max: f64,
+    items: Vec<ArgMax>,
+    /// The largest |error| dropped by the cap (−1: none).
+    dropped: f64,
+}
+
+impl Near {
+    pub(super) fn new(window: f64) -> Near {
+        Near {
+            window,
+            max: 0.0,
+            items: vec![],
+            dropped: -1.0,
+        }
+    }
+
+    /// `M − 2W − 4u·M` at the running maximum.
+    fn threshold(&self) -> f64 {
+        self.max - self.window - 4.0 * U * self.max
+    }
+
+    /// Whether a row whose largest |error| is `row_max` can hold a candidate, given that
+    /// some sample of the sweep reached `seen`.
+    #[inline]
+    pub(super) fn wants(&self, row_max: f64, seen: f64) -> bool {
+        let m = self.max.max(seen);
+        // NaN rows are scanned (their samples are skipped one by one)
+        row_max.is_nan() || row_max >= m - self.window - 4.0 * U * m
+    }
+
+    /// The running maximum.
+    pub(super) fn max(&self) -> f64 {
+        self.max
+    }
+
+    /// Offer one sample.
+    #[inline]
+    pub(super) fn offer(&mut self, e: f64, x: u64, n: u16, nl: Option<u64>) {
+        let a = e.abs();
+        if a.is_nan() {
+            return;
+        }
+        if a > self.max {
+            self.max = a;
+        }
+        if a >= self.threshold() {
+            self.items.push(ArgMax {
+                x,
+                n,
+                nl,
+                err_lsb: e,
+            });
+            if self.items.len() > 2 * CAP {
+                self.prune();
+            }
+        }
+    }
+
+    /// Drop what is below the threshold, and the smallest beyond [`CAP`].
+    fn prune(&mut self) {
+        let t = self.threshold();
+        self.items.retain(|c| c.err_lsb.abs() >= t);
+        if self.items.len() > CAP {
+            self.items.sort_by(|a, b| {
+                b.err_lsb
+                    .abs()
+                    .total_cmp(&a.err_lsb.abs())
+                    .then(a.key().cmp(&b.key()))
+            });
+            self.dropped = self.dropped.max(self.items[CAP].err_lsb.abs());
+            self.items.truncate(CAP);
+        }
+    }
+
+    pub(super) fn merge(&mut self, o: &Near) {
+        self.window = self.window.max(o.window);
+        self.max = self.max.max(o.max);
+        self.dropped = self.dropped.max(o.dropped);
+        self.items.extend_from_slice(&o.items);
+        self.prune();
+    }
+}
+
+impl Ctx {
+    /// 2W per statistic (lobe vs cs_16, lobe vs cos^n, output vs c·cs_16, output vs c·cos^n):
+    /// the per-width bounds of the f64 references (`exact::f64_ref_error_bound`) as the sweep
+    /// forms them (exhaustive: cos^n restarted every [`N_GROUP`] exponents; sampled and hard
+    /// cases: `exp(n·ln x)`), the output's through the coefficient (at most two rounded
+    /// products, N·L ≤ 1).
+    pub(super) fn windows(&self) -> [f64; 4] {
+        let f = self.p.f_in;
+        let exhaustive = matches!(self.mode, super::Mode::Exhaustive);
+        let g2 = 2.0 * U / (1.0 - 2.0 * U);
+        let tiny = f64::from_bits(1);
+        let mut w = [0.0f64; 4];
+        for n in self.spec.n_lo..=self.spec.n_hi {
+            let steps = if exhaustive {
+                (n - self.spec.n_lo) % N_GROUP
+            } else {
+                0
+            };
+            let cs = f64_ref_error_bound(f, n, F64Form::Cs16).abs;
+            let cos = f64_ref_error_bound(f, n, F64Form::CosNExpLn { steps }).abs;
+            let c = self.coef[(n - N_MIN) as usize];
+            for (k, b) in [cs, cos].into_iter().enumerate() {
+                w[k] = w[k].max(b * self.lobe_scale);
+                let o = (c * (b * (1.0 + g2) + g2) + tiny) * self.out_scale;
+                w[k + 2] = w[k + 2].max(o);
+            }
+        }
+        w.map(|v| 2.0 * v * (1.0 + 1e-9))
+    }
+}
+
+/// Recheck the candidates exactly and put the exact maxima into `stats` (in
+/// [`Stat::ALL`]'s order). Returns whether every statistic was certified.
+pub(super) fn certify(ctx: &Ctx, stats: [&mut Stats; 4], near: &mut [Near; 4]) -> bool {
+    let mut all = true;
+    for ((st, nr), stat) in stats.into_iter().zip(near.iter_mut()).zip(Stat::ALL) {
+        nr.prune();
+        if st.count == 0 {
+            continue;
+        }
+        // a threshold ≤ 0 would take in the skipped codes (added in bulk, never offered)
+        if nr.dropped >= nr.threshold() || nr.items.is_empty() || nr.threshold() <= 0.0 {
+            all = false;
+            continue;
+        }
+        let mut best: Option<(f64, ArgMax)> = None;
+        for c in &nr.items {
+            let s = Sample {
+                x: c.x,
+                n: c.n as u32,
+                nl: c.nl,
+            };
+            let Ok(m) = measured(&ctx.p, &s, stat.target).and_then(Prepared::new) else {
+                all = false;
+                continue;
+            };
+            let r = check(&m, stat.reference, s.x, ctx.p.f_in, s.n);
+            let a = r.err.abs();
+            let cand = ArgMax {
+                err_lsb: r.err,
+                ..*c
+            };
+            let better = match &best {
+                None => true,
+                Some((b, am)) => a > *b || (a == *b && cand.key() < am.key()),
+            };
+            if better {
+                best = Some((a, cand));
+            }
+        }
+        if let Some((a, am)) = best {
+            st.max_lsb = a;
+            st.argmax = Some(am);
+        }
+    }
+    all
+}
