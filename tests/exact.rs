@@ -795,3 +795,56 @@ fn sweep_maxima_are_exact() {
         assert!(differs > 0, "{model}: every f64 maximum was already exact");
     }
 }
+
+#[test]
+fn tie_counts_match_a_brute_force_count() {
+    use glint::datapath::{StageKind, StageSpec, N_MAX, N_MIN};
+    // odd and even dropped-bit counts at every stage kind, with and without the N·L stage
+    for (model, f_in, mul, sq) in [
+        (Model::PhongModified, 5, 7, [5, 6, 5, 7]),
+        (Model::Phong, 6, 6, [6, 6, 6, 6]),
+        (Model::Phong, 5, 9, [8, 7, 9, 6]),
+    ] {
+        let mut c = Config::uniform("t", f_in, Round::HalfEven, model, CoefSource::Paper);
+        c.mul = StageSpec::new(mul, Round::HalfUp);
+        for (s, f) in c.square.iter_mut().zip(sq) {
+            *s = StageSpec::new(f, Round::Trunc);
+        }
+        let p = Pipeline::new(&c).unwrap();
+        let got = glint::exact::tie_counts(&p, N_MIN, N_MAX);
+        let nl = p.nl().map(|s| 1u64 << s.input_frac);
+        let mut want = std::collections::BTreeMap::<String, u64>::new();
+        for n in N_MIN..=N_MAX {
+            for x in 0..=(1u64 << f_in) {
+                let t = p.eval(x, n, nl).unwrap();
+                for (i, tap) in t.taps.iter().enumerate() {
+                    let Some(rq) = p.requant(tap.kind) else {
+                        continue;
+                    };
+                    if rq.s == 0 || i == 0 {
+                        continue;
+                    }
+                    let prev = &t.taps[i - 1];
+                    let product = match tap.kind {
+                        StageKind::Mul => prev.bits * n as u128,
+                        StageKind::Nl => prev.bits * nl.unwrap() as u128,
+                        StageKind::Coef => prev.bits * p.coef().unwrap().coef.raw(n),
+                        _ if prev.bits == 1u128 << prev.format.frac => continue, // 1.0
+                        _ => prev.bits * prev.bits,
+                    };
+                    let tie = product % (1u128 << rq.s) == 1u128 << (rq.s - 1);
+                    *want.entry(tap.kind.name().to_string()).or_default() += tie as u64;
+                }
+            }
+        }
+        for g in &got {
+            assert_eq!(
+                g.ties,
+                Some(want.get(&g.stage).copied().unwrap_or(0)),
+                "{model} {g:?}"
+            );
+        }
+        assert_eq!(got.len(), want.len().max(got.len()));
+        eprintln!("{model} F_in={f_in}: {got:?}");
+    }
+}

@@ -41,6 +41,7 @@ mod check;
 mod dyadic;
 mod refs;
 mod report;
+mod ties;
 
 pub use bound::{
     f64_ref, f64_ref_error_bound, f64_ref_error_bound_at, may_reach_max, measured_error_bound,
@@ -53,3 +54,4 @@ pub use check::{
 pub use dyadic::Dyadic;
 pub use refs::{cos_n, cs16, cs16_base, enclosure, reference, Reference};
 pub use report::{sample_exact, ExactError, SampleExact, ValueErrors, DIGITS};
+pub use ties::{tie_counts, StageTies, TIE_WORK};

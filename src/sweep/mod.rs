@@ -217,6 +217,8 @@ pub fn run_config_with(
         &mut a.out_cos_n,
     ];
     let max_argmax = exact::certify(&ctx, stats, &mut part.near);
+    let ties =
+        (ctx.mode == Mode::Exhaustive).then(|| crate::exact::tie_counts(&p, spec.n_lo, spec.n_hi));
     Ok(ConfigRun {
         config: p.config().clone(),
         mode: ctx.mode,
@@ -227,6 +229,7 @@ pub fn run_config_with(
             max_argmax,
             counts: false,
         },
+        ties,
     })
 }
 

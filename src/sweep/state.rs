@@ -110,6 +110,10 @@ pub struct ConfigRun {
     /// arguments when every candidate within the f64 references' proven bound was.
     #[serde(default)]
     pub exact_checked: super::ExactChecked,
+    /// Exhaustive runs: per rounding stage, the inputs (x, n) of the swept range where it
+    /// meets an exact tie (`exact::tie_counts`; the same in every shard).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub ties: Option<Vec<crate::exact::StageTies>>,
 }
 
 /// Equal results: everything but [`ConfigRun::paths`] (a shard may rerun where the whole
