@@ -13,6 +13,8 @@ use glint::reference::Model;
 use glint::rng::SplitMix64;
 use num_bigint::BigInt;
 
+mod common;
+
 fn pipeline(f: u32, model: Model) -> Pipeline {
     let c = Config::uniform(
         &format!("u{f}"),
@@ -576,19 +578,6 @@ fn reference_dispatch_and_eval_report() {
     assert!(err.to_string().contains("out of range"), "{err}");
 }
 
-/// `glint` run as a subprocess: (exit status, stdout, stderr).
-fn glint_cli(args: &[&str]) -> (i32, String, String) {
-    let o = std::process::Command::new(env!("CARGO_BIN_EXE_glint"))
-        .args(args)
-        .output()
-        .expect("run glint");
-    (
-        o.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&o.stdout).into_owned(),
-        String::from_utf8_lossy(&o.stderr).into_owned(),
-    )
-}
-
 /// An exact value `num · 2^e` as the reduced fraction the CLI prints (`INT` or `ODD/2^S`),
 /// by plain big-integer arithmetic (no `glint::exact`).
 fn fraction_string(mut num: BigInt, mut e: i64) -> String {
@@ -653,7 +642,7 @@ fn eval_exact_against_independent_integers() {
         let args = [
             "eval", "--config", cfg, "--n", &ns, "--x-bits", &xb, "--exact",
         ];
-        let (code, out, err) = glint_cli(&[&args[..], &["--json"]].concat());
+        let (code, out, err) = common::glint(&[&args[..], &["--json"]].concat());
         assert_eq!(code, 0, "{err}");
         let v: serde_json::Value = serde_json::from_str(&out).unwrap();
         let f: u32 = cfg[1..3].trim_end_matches('-').parse().unwrap();
@@ -708,7 +697,7 @@ fn eval_exact_against_independent_integers() {
             }
         }
         // the text form prints the same decimals and fractions
-        let (code, text, err) = glint_cli(&args);
+        let (code, text, err) = common::glint(&args);
         assert_eq!(code, 0, "{err}");
         for t in ["lobe", "out"] {
             let d = ex[t]["cs16"]["decimal"].as_str().unwrap();
@@ -718,7 +707,7 @@ fn eval_exact_against_independent_integers() {
         }
     }
     // bad input with --exact: one line, exit 2
-    let (code, out, err) = glint_cli(&[
+    let (code, out, err) = common::glint(&[
         "eval", "--config", "q8", "--n", "300", "--x-bits", "0x101", "--exact",
     ]);
     assert_eq!(code, 2, "{out}");

@@ -65,7 +65,7 @@ const TIE_TRIES: usize = 24;
 const TIE_HITS: usize = 4;
 
 /// `a^-1 mod 2^k` for odd `a` (Newton iteration).
-fn inv_mod_pow2(a: u128, k: u32) -> u128 {
+pub(crate) fn inv_mod_pow2(a: u128, k: u32) -> u128 {
     let mut x: u128 = 1;
     for _ in 0..7 {
         x = x.wrapping_mul(2u128.wrapping_sub(a.wrapping_mul(x)));

@@ -22,6 +22,7 @@ pub use config::{
 };
 pub use energy::{albedo_of_sum, energy_weight, ENERGY_WEIGHT_FRAC};
 pub use explain::{quantize_unit, Bits, Explain, F64Refs, StageOut};
+pub(crate) use hard::inv_mod_pow2;
 pub use hard::{square_tie_operands, tie_operands, HardCase, HardClass, TIE_NS};
 pub use pipeline::{
     CoefStage, NlStage, Pipeline, Requant, SqTrunc, StageInfo, StageKind, Tap, Trace,

@@ -13,7 +13,7 @@
 //! is not counted (`None`).
 
 use crate::bisect::first_true;
-use crate::datapath::{Pipeline, StageKind};
+use crate::datapath::{inv_mod_pow2, Pipeline, StageKind};
 use serde::Serialize;
 
 /// The most bisections [`tie_counts`] spends on one stage.
@@ -26,19 +26,6 @@ pub struct StageTies {
     pub stage: String,
     /// Inputs (x, n) whose rounding at this stage is an exact tie; `None`: not counted.
     pub ties: Option<u64>,
-}
-
-/// `a^−1 mod 2^k` for odd a.
-fn inv_mod_pow2(a: u128, k: u32) -> u128 {
-    let mut x: u128 = 1;
-    for _ in 0..7 {
-        x = x.wrapping_mul(2u128.wrapping_sub(a.wrapping_mul(x)));
-    }
-    if k >= 128 {
-        x
-    } else {
-        x & ((1u128 << k) - 1)
-    }
 }
 
 /// The residue class `(v0, modulus)` of the operands v with `v·c ≡ 2^(s−1) (mod 2^s)`.

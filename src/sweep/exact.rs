@@ -23,12 +23,21 @@ use serde::{Deserialize, Serialize};
 pub const CAP: usize = 4096;
 
 /// Which figures of a config's run were rechecked exactly.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, Default)]
 pub struct ExactChecked {
     /// The four maxima and their arguments are exact (every candidate rechecked).
     pub max_argmax: bool,
     /// The exact and faithful counts are exact (not done: they are f64-classified).
     pub counts: bool,
+    /// Per statistic ([`Stat::ALL`]'s order) that was not certified: an upper bound of its
+    /// exact maximum (0 when certified). A merge of shards is certified when every such
+    /// bound lies below the merged maximum (the maximum then comes from a certified shard).
+    #[serde(default, skip_serializing_if = "all_zero")]
+    pub uncertain: [f64; 4],
+}
+
+fn all_zero(v: &[f64; 4]) -> bool {
+    v.iter().all(|&x| x == 0.0)
 }
 
 /// The candidates for one statistic's exact maximum (see the module docs).
@@ -153,16 +162,24 @@ impl Ctx {
 
 /// Recheck the candidates exactly and put the exact maxima into `stats` (in
 /// [`Stat::ALL`]'s order). Returns whether every statistic was certified.
-pub(super) fn certify(ctx: &Ctx, stats: [&mut Stats; 4], near: &mut [Near; 4]) -> bool {
-    let mut all = true;
-    for ((st, nr), stat) in stats.into_iter().zip(near.iter_mut()).zip(Stat::ALL) {
+pub(super) fn certify(ctx: &Ctx, stats: [&mut Stats; 4], near: &mut [Near; 4]) -> ExactChecked {
+    let mut uncertain = [0.0f64; 4];
+    for (k, ((st, nr), stat)) in stats
+        .into_iter()
+        .zip(near.iter_mut())
+        .zip(Stat::ALL)
+        .enumerate()
+    {
+        // the exact maximum is at most M + W (+ u·M)
+        let up = (nr.max + nr.window + 4.0 * U * nr.max).max(f64::MIN_POSITIVE);
+        let mut all = true;
         nr.prune();
         if st.count == 0 {
             continue;
         }
         // a threshold ≤ 0 would take in the skipped codes (added in bulk, never offered)
         if nr.dropped >= nr.threshold() || nr.items.is_empty() || nr.threshold() <= 0.0 {
-            all = false;
+            uncertain[k] = up;
             continue;
         }
         let mut best: Option<(f64, ArgMax)> = None;
@@ -194,6 +211,13 @@ pub(super) fn certify(ctx: &Ctx, stats: [&mut Stats; 4], near: &mut [Near; 4]) -
             st.max_lsb = a;
             st.argmax = Some(am);
         }
+        if !all {
+            uncertain[k] = up;
+        }
     }
-    all
+    ExactChecked {
+        max_argmax: uncertain.iter().all(|&u| u == 0.0),
+        counts: false,
+        uncertain,
+    }
 }

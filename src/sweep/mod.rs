@@ -216,7 +216,7 @@ pub fn run_config_with(
         &mut a.out_cs16,
         &mut a.out_cos_n,
     ];
-    let max_argmax = exact::certify(&ctx, stats, &mut part.near);
+    let exact_checked = exact::certify(&ctx, stats, &mut part.near);
     let ties =
         (ctx.mode == Mode::Exhaustive).then(|| crate::exact::tie_counts(&p, spec.n_lo, spec.n_hi));
     Ok(ConfigRun {
@@ -225,10 +225,7 @@ pub fn run_config_with(
         total_chunks: chunks.len() as u32,
         acc: part.acc,
         paths: part.paths,
-        exact_checked: ExactChecked {
-            max_argmax,
-            counts: false,
-        },
+        exact_checked,
         ties,
     })
 }

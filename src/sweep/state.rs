@@ -163,7 +163,14 @@ pub fn merge(states: &[State]) -> Result<State> {
             }
             o.acc.merge(&c.acc);
             o.paths.merge(&c.paths);
-            o.exact_checked.max_argmax &= c.exact_checked.max_argmax;
+            for (u, v) in o
+                .exact_checked
+                .uncertain
+                .iter_mut()
+                .zip(c.exact_checked.uncertain)
+            {
+                *u = u.max(v);
+            }
         }
     }
     for c in &out.configs {
@@ -176,6 +183,24 @@ pub fn merge(states: &[State]) -> Result<State> {
                 c.total_chunks
             )));
         }
+    }
+    // a statistic not certified in some shard is certified for the merge when its bound lies
+    // below the merged maximum (which then comes from a certified shard)
+    for c in &mut out.configs {
+        let a = &c.acc;
+        let max = [
+            a.lobe_cs16.max_lsb,
+            a.lobe_cos_n.max_lsb,
+            a.out_cs16.max_lsb,
+            a.out_cos_n.max_lsb,
+        ];
+        let ex = &mut c.exact_checked;
+        for (u, m) in ex.uncertain.iter_mut().zip(max) {
+            if *u < m {
+                *u = 0.0;
+            }
+        }
+        ex.max_argmax = ex.uncertain.iter().all(|&u| u == 0.0);
     }
     out.shard = Shard::ALL;
     Ok(out)
