@@ -19,7 +19,7 @@ pub mod stage;
 
 pub use bound::{rounding_error, truncation_error};
 pub use coef::{
-    coef_f64, exponent, CoefForm, Coefficient, N_COUNT, N_MAX, N_MIN, SAFE_MAX_INPUT_FRAC,
+    coef_f64, exponent, CoefForm, Coefficient, N_COUNT, N_MAX, N_MIN, SAFE_EXHAUSTIVE_MAX_FRAC,
 };
 pub use config::{
     parse_json, CoefMulSpec, CoefSource, Compensation, Config, InputSpec, NlSpec, StageSpec,
@@ -27,6 +27,7 @@ pub use config::{
 };
 pub use energy::{albedo_of_sum, energy_weight, ENERGY_WEIGHT_FRAC};
 pub use explain::{quantize_unit, Bits, Explain, F64Refs, StageOut};
+pub(crate) use hard::inv_mod_pow2;
 pub use hard::{square_tie_operands, tie_operands, HardCase, HardClass, TIE_NS};
 pub use kinds::{StageInfo, StageKind, Tap, Trace};
 pub use pipeline::{CoefStage, NlStage, Pipeline};

@@ -106,6 +106,14 @@ pub struct ConfigRun {
     /// How this process computed them (zero in a state read from a file).
     #[serde(skip)]
     pub paths: RowPaths,
+    /// Which figures were rechecked exactly (`sweep::exact`): the maxima and their
+    /// arguments when every candidate within the f64 references' proven bound was.
+    #[serde(default)]
+    pub exact_checked: super::ExactChecked,
+    /// Exhaustive runs: per rounding stage, the inputs (x, n) of the swept range where it
+    /// meets an exact tie (`exact::tie_counts`; the same in every shard).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub ties: Option<Vec<crate::exact::StageTies>>,
 }
 
 /// Equal results: everything but [`ConfigRun::paths`] (a shard may rerun where the whole
@@ -155,6 +163,14 @@ pub fn merge(states: &[State]) -> Result<State> {
             }
             o.acc.merge(&c.acc);
             o.paths.merge(&c.paths);
+            for (u, v) in o
+                .exact_checked
+                .uncertain
+                .iter_mut()
+                .zip(c.exact_checked.uncertain)
+            {
+                *u = u.max(v);
+            }
         }
     }
     for c in &out.configs {
@@ -167,6 +183,24 @@ pub fn merge(states: &[State]) -> Result<State> {
                 c.total_chunks
             )));
         }
+    }
+    // a statistic not certified in some shard is certified for the merge when its bound lies
+    // below the merged maximum (which then comes from a certified shard)
+    for c in &mut out.configs {
+        let a = &c.acc;
+        let max = [
+            a.lobe_cs16.max_lsb,
+            a.lobe_cos_n.max_lsb,
+            a.out_cs16.max_lsb,
+            a.out_cos_n.max_lsb,
+        ];
+        let ex = &mut c.exact_checked;
+        for (u, m) in ex.uncertain.iter_mut().zip(max) {
+            if *u < m {
+                *u = 0.0;
+            }
+        }
+        ex.max_argmax = ex.uncertain.iter().all(|&u| u == 0.0);
     }
     out.shard = Shard::ALL;
     Ok(out)
