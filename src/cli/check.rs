@@ -13,6 +13,8 @@ pub struct CheckArgs {
 }
 
 pub fn run(a: CheckArgs) -> Result<i32> {
+    // an interrupted commit into the directory is completed first (never read half of it)
+    glint::io::commit::settle(&a.dir)?;
     let r = check_dir(&a.dir)?;
     for (path, diffs) in &r.sets {
         if diffs.is_empty() {

@@ -28,6 +28,8 @@ pub fn run(a: MergeArgs) -> Result<i32> {
     let t = Instant::now();
     let mut states = vec![];
     for d in &a.dirs {
+        // an interrupted commit into the shard's directory is completed first
+        glint::io::commit::settle(d)?;
         let p = d.join(STATE_FILE);
         let text = std::fs::read_to_string(&p).map_err(|e| Error::io(&p, e))?;
         let s: State = serde_json::from_str(&text)

@@ -2,10 +2,10 @@
 
 use clap::Args;
 use glint::datapath::Pipeline;
+use glint::io::commit::FileSet;
 use glint::optimize::{search, Problem};
-use glint::report::write_atomic;
 use glint::sweep::{parse_n_range, parse_roundings};
-use glint::{Error, Result};
+use glint::Result;
 use std::path::PathBuf;
 
 #[derive(Args)]
@@ -71,7 +71,6 @@ pub fn run(a: OptimizeArgs) -> Result<i32> {
         );
         return Ok(1);
     }
-    std::fs::create_dir_all(&a.out).map_err(|e| Error::io(&a.out, e))?;
     let mut cfg = f.config.clone();
     cfg.name = format!("optimize-i{}-f{}-e{}", a.in_frac, a.out_frac, a.target_lsb);
     let best = serde_json::to_string_pretty(&cfg).unwrap() + "\n";
@@ -88,13 +87,13 @@ pub fn run(a: OptimizeArgs) -> Result<i32> {
         "replay": format!("glint eval --config {} --n {n} --x-bits {x}", best_path.display()),
         "swept": f.swept,
     });
-    write_atomic(&best_path, &best).map_err(|e| Error::io(&best_path, e))?;
-    let proof_path = a.out.join("proof.json");
-    write_atomic(
-        &proof_path,
-        &(serde_json::to_string_pretty(&proof).unwrap() + "\n"),
-    )
-    .map_err(|e| Error::io(&proof_path, e))?;
+    let mut set = FileSet::begin(&a.out)?;
+    set.add("best.json", best.as_bytes())?;
+    set.add(
+        "proof.json",
+        (serde_json::to_string_pretty(&proof).unwrap() + "\n").as_bytes(),
+    )?;
+    set.commit()?;
     outln!(
         "best: {} bits, max error {err:.4} LSB at x code {x}, n {n} ({} configs swept) -> {}",
         f.cost,

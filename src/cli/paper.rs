@@ -1,7 +1,7 @@
 //! `glint paper`: reproduce the paper's figures into paper.json and paper.md.
 
 use clap::Args;
-use glint::{Error, Result};
+use glint::Result;
 use std::path::PathBuf;
 
 #[derive(Args)]
@@ -12,7 +12,7 @@ pub struct PaperArgs {
 }
 
 pub fn run(a: PaperArgs) -> Result<i32> {
-    glint::paper::write(&a.out).map_err(|e| Error::io(&a.out, e))?;
+    glint::paper::write(&a.out)?;
     outln!("{}", a.out.join("paper.md").display());
     Ok(0)
 }

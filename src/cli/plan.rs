@@ -5,6 +5,7 @@
 use super::sweep::STATE_FILE;
 use clap::Args;
 use glint::cluster::{self, Engine, Plan, Sizing};
+use glint::io::commit::FileSet;
 use glint::sweep::State;
 use glint::{Error, Result};
 use std::path::{Path, PathBuf};
@@ -70,20 +71,6 @@ fn sweep_state(glint: &Path, sweep: &[String], scratch: &Path) -> Result<State> 
         .map_err(|e| Error::Invalid(format!("{}: not a sweep state: {e}", p.display())))
 }
 
-/// Write `text` into `path` through a temporary file and a rename; executable with `exec`.
-fn write(path: &Path, text: &str, exec: bool) -> Result<()> {
-    let mut tmp = path.as_os_str().to_owned();
-    tmp.push(".tmp");
-    let tmp = PathBuf::from(tmp);
-    std::fs::write(&tmp, text).map_err(|e| Error::io(&tmp, e))?;
-    if exec {
-        use std::os::unix::fs::PermissionsExt;
-        std::fs::set_permissions(&tmp, std::fs::Permissions::from_mode(0o755))
-            .map_err(|e| Error::io(&tmp, e))?;
-    }
-    std::fs::rename(&tmp, path).map_err(|e| Error::io(path, e))
-}
-
 fn utf8(p: &Path) -> Result<&str> {
     p.to_str()
         .ok_or_else(|| Error::Input(format!("{}: not a UTF-8 path", p.display())))
@@ -130,6 +117,7 @@ pub fn run(a: PlanArgs) -> Result<i32> {
     std::fs::create_dir_all(&a.out).map_err(|e| Error::io(&a.out, e))?;
     let dir = std::fs::canonicalize(&a.out).map_err(|e| Error::io(&a.out, e))?;
     let d = utf8(&dir)?;
+    let mut set = FileSet::begin(&dir)?;
     match engine {
         Engine::Slurm => {
             for sub in ["logs", "shards"] {
@@ -138,30 +126,30 @@ pub fn run(a: PlanArgs) -> Result<i32> {
             }
             let g = utf8(&glint)?;
             let script = cluster::slurm_script(&plan, g, d);
-            write(&dir.join("sweep-array.sh"), &script, true)?;
+            set.add_with_mode("sweep-array.sh", script.as_bytes(), 0o755)?;
             let merge = cluster::merge_script(
                 plan.shards,
                 g,
                 &format!("{d}/shards"),
                 &format!("{d}/merged"),
             );
-            write(&dir.join("merge.sh"), &merge, true)?;
+            set.add_with_mode("merge.sh", merge.as_bytes(), 0o755)?;
         }
         Engine::K8s => {
             let image = a
                 .image
                 .unwrap_or_else(|| format!("glint:{}", env!("CARGO_PKG_VERSION")));
-            write(
-                &dir.join("sweep-job.yaml"),
-                &cluster::k8s_manifest(&plan, &image),
-                false,
+            set.add(
+                "sweep-job.yaml",
+                cluster::k8s_manifest(&plan, &image).as_bytes(),
             )?;
             let out = cluster::K8S_OUT;
             let merge = cluster::merge_script(plan.shards, "glint", out, &format!("{out}/merged"));
-            write(&dir.join("merge.sh"), &merge, true)?;
+            set.add_with_mode("merge.sh", merge.as_bytes(), 0o755)?;
         }
     }
-    write(&dir.join("plan.json"), &plan.to_json(), false)?;
+    set.add("plan.json", plan.to_json().as_bytes())?;
+    set.commit()?;
     match calibration {
         Some(c) => errln!(
             "glint plan: {} shards of about {} samples, {:.3} s each at {:.3e} samples/s \

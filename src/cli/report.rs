@@ -6,8 +6,9 @@ use super::sweep::{Bar, STATE_FILE};
 use clap::Args;
 use glint::datapath::Config;
 use glint::format::Round;
+use glint::io::commit::FileSet;
 use glint::sweep::{self, Shard, Spec};
-use glint::{Error, Result};
+use glint::Result;
 use std::path::PathBuf;
 use std::time::Instant;
 
@@ -58,11 +59,12 @@ pub fn run(a: ReportArgs) -> Result<i32> {
     report.add_hw(!a.hw, &a.out.join("hw-logs"));
     report.energy = glint::report::energy_table(&ENERGY_WIDTHS, &rounds)?;
     report.elapsed_s = t.elapsed().as_secs_f64();
-    let io = |e| Error::io(&a.out, e);
-    glint::report::write(&a.out, &report).map_err(io)?;
+    let mut set = FileSet::begin(&a.out)?;
+    glint::report::write(&mut set, &report)?;
     let json = serde_json::to_string(&state).expect("serializable");
-    glint::report::write_atomic(&a.out.join(STATE_FILE), &json).map_err(io)?;
-    glint::paper::write(&a.out).map_err(io)?;
+    set.add(STATE_FILE, json.as_bytes())?;
+    glint::paper::stage(&mut set)?;
+    set.commit()?;
     outln!(
         "{} (and report.json, paper.md, paper.json, *.svg) in {:.1} s",
         a.out.join("report.md").display(),

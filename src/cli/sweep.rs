@@ -4,6 +4,7 @@
 use super::flag;
 use clap::Args;
 use glint::datapath::{N_MAX, N_MIN};
+use glint::io::commit::FileSet;
 use glint::sweep::{self, Mode, Shard, Spec, State};
 use glint::{Error, Result};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
@@ -101,15 +102,17 @@ impl Bar {
     }
 }
 
-/// Write a state, its report and plots into `dir`; `no_hw` skips the hardware columns (else
+/// Write a state, its report and plots into `dir` as one [`FileSet`]; `no_hw` skips the hardware columns (else
 /// `glint hw` runs for the family, its logs under `dir/hw-logs`).
 pub fn write_outputs(dir: &Path, state: &State, elapsed: f64, no_hw: bool) -> Result<()> {
     let mut report = glint::report::build(state, true)?;
     report.add_hw(no_hw, &dir.join("hw-logs"));
     report.elapsed_s = elapsed;
-    glint::report::write(dir, &report).map_err(|e| Error::io(dir, e))?;
+    let mut set = FileSet::begin(dir)?;
+    glint::report::write(&mut set, &report)?;
     let json = serde_json::to_string(state).expect("serializable");
-    glint::report::write_atomic(&dir.join(STATE_FILE), &json).map_err(|e| Error::io(dir, e))
+    set.add(STATE_FILE, json.as_bytes())?;
+    set.commit()
 }
 
 pub fn run(a: SweepArgs) -> Result<i32> {

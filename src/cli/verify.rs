@@ -21,6 +21,14 @@ pub struct VerifyArgs {
 
 pub fn run(a: VerifyArgs) -> Result<i32> {
     let fields: DutFields = a.fields.parse()?;
+    if let Some(d) = a.golden.parent() {
+        // an interrupted commit of the set is completed first (never read half of it)
+        glint::io::commit::settle(if d.as_os_str().is_empty() {
+            ".".as_ref()
+        } else {
+            d
+        })?;
+    }
     let r = verify(&a.golden, &a.dut, fields)?;
     for l in &r.listed {
         outln!("{l}");

@@ -2,4 +2,5 @@
 //! bounded line length — so a device file, a huge file or a file without newlines cannot
 //! make glint hang or exhaust memory.
 
+pub mod commit;
 pub mod read;

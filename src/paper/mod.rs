@@ -27,6 +27,8 @@ pub use delta::{
 };
 pub use fit::{Ab, Coef, Fit, Range};
 
+use crate::error::Result;
+use crate::io::commit::FileSet;
 use crate::reference::Model;
 use serde::Serialize;
 use std::path::Path;
@@ -71,19 +73,18 @@ pub fn reproduce() -> PaperReport {
     }
 }
 
-fn write_atomic(path: &Path, contents: &str) -> std::io::Result<()> {
-    let mut tmp = path.as_os_str().to_owned();
-    tmp.push(".tmp");
-    std::fs::write(&tmp, contents)?;
-    std::fs::rename(&tmp, path)
+/// Compute the report and write `paper.json` and `paper.md` into `dir` (created if missing),
+/// committed as one [`FileSet`].
+pub fn write(dir: &Path) -> Result<()> {
+    let mut set = FileSet::begin(dir)?;
+    stage(&mut set)?;
+    set.commit()
 }
 
-/// Compute the report and write `paper.json` and `paper.md` into `dir` (created if missing),
-/// each atomically (`NAME.tmp`, then rename).
-pub fn write(dir: &Path) -> std::io::Result<()> {
+/// Compute the report and stage `paper.json` and `paper.md` into `set`.
+pub fn stage(set: &mut FileSet) -> Result<()> {
     let report = reproduce();
-    std::fs::create_dir_all(dir)?;
-    let json = serde_json::to_string_pretty(&report).map_err(std::io::Error::other)?;
-    write_atomic(&dir.join("paper.json"), &json)?;
-    write_atomic(&dir.join("paper.md"), &report.to_markdown())
+    let json = serde_json::to_string_pretty(&report).expect("serializable");
+    set.add("paper.json", json.as_bytes())?;
+    set.add("paper.md", report.to_markdown().as_bytes())
 }

@@ -15,6 +15,7 @@ pub use cost::{attach as attach_hw, recommend, HwCost, Recommendation, TARGETS a
 
 use crate::datapath::{albedo_of_sum, CoefSource, Config, Pipeline, N_MIN};
 use crate::format::Round;
+use crate::io::commit::FileSet;
 use crate::kernel::Kernel;
 use crate::reference::Model;
 use crate::sweep::{Mode, State, Stats};
@@ -396,30 +397,25 @@ impl Report {
     }
 }
 
-/// Write `contents` to `path` atomically (a temporary name in the same directory, then rename).
+/// Write `contents` to `path` atomically (a one-file [`FileSet`]).
 pub fn write_atomic(path: &Path, contents: &str) -> std::io::Result<()> {
-    let mut tmp = path.as_os_str().to_owned();
-    tmp.push(".tmp");
-    std::fs::write(&tmp, contents)?;
-    std::fs::rename(&tmp, path)
+    crate::io::commit::write_one(path, contents.as_bytes()).map_err(std::io::Error::other)
 }
 
-/// Write `report.json`, `report.md`, the SVG plots and `configs/NAME.json` of every config
-/// that is not a preset into `dir` (created if missing).
-pub fn write(dir: &Path, r: &Report) -> std::io::Result<()> {
-    std::fs::create_dir_all(dir)?;
-    write_atomic(&dir.join("report.json"), &r.to_json())?;
-    write_atomic(&dir.join("report.md"), &r.to_markdown())?;
+/// Stage `report.json`, `report.md`, the SVG plots and `configs/NAME.json` of every config
+/// that is not a preset into `set` (committed by the caller with the rest of its outputs).
+pub fn write(set: &mut FileSet, r: &Report) -> crate::Result<()> {
+    set.add("report.json", r.to_json().as_bytes())?;
+    set.add("report.md", r.to_markdown().as_bytes())?;
     for c in &r.configs {
         let arg = config_arg(&c.config);
         if arg != c.name {
-            std::fs::create_dir_all(dir.join("configs"))?;
             let json = serde_json::to_string_pretty(&c.config).expect("serializable");
-            write_atomic(&dir.join(arg), &json)?;
+            set.add(&arg, json.as_bytes())?;
         }
     }
     for (name, text) in svg::plots(r) {
-        write_atomic(&dir.join(name), &text)?;
+        set.add(&name, text.as_bytes())?;
     }
     Ok(())
 }

@@ -7,7 +7,8 @@
 use super::counts::{MaterialCounts, StageCounts};
 use super::format::Vec3;
 use super::render::Render;
-use crate::error::{Error, Result};
+use crate::error::Result;
+use crate::io::commit::FileSet;
 use serde::Serialize;
 use std::path::Path;
 
@@ -328,28 +329,22 @@ pub fn outputs(r: &Render, exposure: Option<f64>, scene: &str, seconds: f64) -> 
     }
 }
 
-fn write_atomic(dir: &Path, name: &str, bytes: &[u8]) -> Result<()> {
-    let tmp = dir.join(format!("{name}.tmp"));
-    let dst = dir.join(name);
-    std::fs::write(&tmp, bytes).map_err(|e| Error::io(&tmp, e))?;
-    std::fs::rename(&tmp, &dst).map_err(|e| Error::io(&dst, e))
-}
-
 impl Outputs {
     /// Write reference.png, cs16.png, fixed.png, error.png and stats.json into `dir` (created
-    /// if missing), each as NAME.tmp renamed into place.
+    /// if missing), committed as one [`FileSet`] (all five or none).
     pub fn write(&self, dir: &Path) -> Result<()> {
-        std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
+        let mut set = FileSet::begin(dir)?;
         for (name, img) in [
             ("reference.png", &self.reference),
             ("cs16.png", &self.cs16),
             ("fixed.png", &self.fixed),
             ("error.png", &self.error),
         ] {
-            write_atomic(dir, name, &img.to_png())?;
+            set.add(name, &img.to_png())?;
         }
         let mut js = serde_json::to_string_pretty(&self.stats).expect("serializable");
         js.push('\n');
-        write_atomic(dir, "stats.json", js.as_bytes())
+        set.add("stats.json", js.as_bytes())?;
+        set.commit()
     }
 }

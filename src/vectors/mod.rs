@@ -48,6 +48,7 @@ pub use verify::{verify, DutFields, VerifyReport};
 
 use crate::datapath::{CoefForm, Config, Pipeline, StageKind};
 use crate::error::{Error, Result};
+use crate::io::commit::FileSet;
 use crate::kernel::Kernel;
 use gen::{exhaustive_count, Plan, CHUNK};
 use hex::{write_hex_lines, Column};
@@ -55,7 +56,7 @@ use manifest::sha_hex;
 use rayon::prelude::*;
 use sha2::{Digest, Sha256};
 use std::io::Write;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 /// What to generate.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -366,69 +367,23 @@ fn decimal_lines(
     }
 }
 
-/// Files written atomically: each goes to a temporary file in the same directory and is
-/// renamed into place only when everything was written; on error the temporaries are removed.
-struct Staged {
-    tmp: Vec<(PathBuf, PathBuf)>,
-}
-
-impl Staged {
-    fn tmp_path(dir: &Path, name: &str) -> PathBuf {
-        dir.join(format!(".{name}.tmp{}", std::process::id()))
-    }
-    fn rollback(&self) {
-        for (t, _) in &self.tmp {
-            let _ = std::fs::remove_file(t);
-        }
-    }
-    fn commit(self) -> Result<()> {
-        for (t, f) in &self.tmp {
-            if let Err(e) = std::fs::rename(t, f) {
-                self.rollback();
-                return Err(Error::io(f, e));
-            }
-        }
-        Ok(())
-    }
-}
-
 /// Generate a set for `config` into `dir` (created if missing): the data file, the
-/// coefficient ROM (table coefficients) and the manifest, all written atomically (the
-/// manifest last). Returns the manifest.
+/// coefficient ROM (table coefficients) and the manifest, committed as one
+/// [`FileSet`] (all or nothing, even after a kill). Returns the manifest.
 pub fn write_set(config: &Config, spec: &Spec, dir: &Path) -> Result<Manifest> {
     let p = Pipeline::new(config)?;
     let name = set_name(p.config())?.to_string();
-    std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
-    let data_path = dir.join(format!("{name}.{}", spec.format.extension()));
-    let tmp = Staged::tmp_path(dir, &format!("{name}.{}", spec.format.extension()));
-    let mut staged = Staged {
-        tmp: vec![(tmp.clone(), data_path)],
-    };
-    let r = (|| -> Result<Manifest> {
-        let f = std::fs::File::create(&tmp).map_err(|e| Error::io(&tmp, e))?;
-        let mut w = std::io::BufWriter::with_capacity(1 << 20, f);
-        let m = generate(&p, spec, |b| w.write_all(b).map_err(|e| Error::io(&tmp, e)))?;
-        w.flush().map_err(|e| Error::io(&tmp, e))?;
-        if let (Some(rom), Some(r)) = (coef_rom(&p), &m.coef_rom) {
-            let t = Staged::tmp_path(dir, &r.file);
-            staged.tmp.push((t.clone(), dir.join(&r.file)));
-            std::fs::write(&t, rom).map_err(|e| Error::io(&t, e))?;
-        }
-        let mpath = dir.join(format!("{name}.json"));
-        let t = Staged::tmp_path(dir, &format!("{name}.json"));
-        staged.tmp.push((t.clone(), mpath));
-        let text = serde_json::to_string_pretty(&m).expect("manifest serializes") + "\n";
-        std::fs::write(&t, text).map_err(|e| Error::io(&t, e))?;
-        Ok(m)
-    })();
-    match r {
-        Ok(m) => {
-            staged.commit()?;
-            Ok(m)
-        }
-        Err(e) => {
-            staged.rollback();
-            Err(e)
-        }
+    let mut set = FileSet::begin(dir)?;
+    let mut w = set.create(&format!("{name}.{}", spec.format.extension()))?;
+    let m = generate(&p, spec, |b| {
+        w.write_all(b).map_err(|e| Error::io(w.path(), e))
+    })?;
+    w.finish()?;
+    if let (Some(rom), Some(r)) = (coef_rom(&p), &m.coef_rom) {
+        set.add(&r.file, &rom)?;
     }
+    let text = serde_json::to_string_pretty(&m).expect("manifest serializes") + "\n";
+    set.add(&format!("{name}.json"), text.as_bytes())?;
+    set.commit()?;
+    Ok(m)
 }

@@ -1,0 +1,440 @@
+//! All-or-nothing writes of a set of files into one directory ([`FileSet`]), the one home of
+//! glint's atomic writes (vector sets, renders, sweep and report outputs, the paper report,
+//! the optimizer's proof).
+//!
+//! # The protocol
+//!
+//! A writer holds an exclusive `flock` on `DIR/.glint.lock` from [`FileSet::begin`] until the
+//! set is committed or dropped, so two glint processes writing into one directory run one
+//! after the other, never interleaved (the kernel releases the lock of a killed process).
+//!
+//! 1. Every file of the set is written into the staging directory `DIR/.glint-stage/` and
+//!    synced. Until step 2 the visible files are the old set: an error or a kill leaves the
+//!    staging directory, which the next writer removes (an error the process sees removes it
+//!    at once — no temporary file survives it).
+//! 2. Every destination is checked (a name that is a directory is refused), then the list of
+//!    the set's names, the journal, is written, synced and renamed to `DIR/.glint-commit`:
+//!    the commit point.
+//! 3. Each staged file is renamed over its destination; then the journal and the staging
+//!    directory are removed and the lock file unlinked.
+//!
+//! A kill during step 3 leaves the journal. Whoever opens the directory next — the next
+//! writer, or a reader through [`settle`] (`glint check`, `verify`, `merge`) — takes the lock
+//! and rolls the journal forward (renames the staged files that are still staged), so no
+//! glint command ever reads a mix of two sets. A staging directory without a journal is an
+//! uncommitted set and is discarded.
+//!
+//! The lock file is unlinked by its holder before it unlocks; a waiter that then obtains the
+//! lock checks that the path still names the file it locked and otherwise retries, so no two
+//! processes ever hold "the" lock at once. An idle directory holds only the set's files.
+//!
+//! For tests, the environment variable `GLINT_TEST_CRASH_IN_COMMIT=K` aborts the process
+//! right after the commit point and K renames (a deterministic stand-in for a kill -9 inside
+//! step 3).
+
+use crate::error::{Error, Result};
+use std::fs::{File, OpenOptions};
+use std::io::{BufWriter, Write};
+use std::path::{Component, Path, PathBuf};
+
+/// The lock file's name inside the output directory.
+pub const LOCK: &str = ".glint.lock";
+/// The staging directory's name inside the output directory.
+pub const STAGE: &str = ".glint-stage";
+/// The journal's name inside the output directory (present only between the commit point
+/// and the end of the renames).
+pub const JOURNAL: &str = ".glint-commit";
+/// The longest journal accepted when rolling forward (bytes).
+const MAX_JOURNAL: u64 = 1 << 20;
+
+/// A set of files staged for an all-or-nothing commit into one directory (see the
+/// [module docs](self)). Dropping it uncommitted discards everything staged.
+///
+/// ```
+/// use glint::io::commit::FileSet;
+/// let d = tempfile::tempdir().unwrap();
+/// let mut set = FileSet::begin(d.path()).unwrap();
+/// set.add("a.txt", b"one").unwrap();
+/// set.add("sub/b.txt", b"two").unwrap();
+/// set.commit().unwrap();
+/// assert_eq!(std::fs::read(d.path().join("sub/b.txt")).unwrap(), b"two");
+/// // only the set's files remain
+/// let mut names: Vec<_> = std::fs::read_dir(d.path()).unwrap()
+///     .map(|e| e.unwrap().file_name().into_string().unwrap()).collect();
+/// names.sort();
+/// assert_eq!(names, ["a.txt", "sub"]);
+/// ```
+pub struct FileSet {
+    dir: PathBuf,
+    lock: Option<Lock>,
+    names: Vec<String>,
+}
+
+/// The held directory lock; unlinks its file when dropped, then unlocks.
+struct Lock {
+    path: PathBuf,
+    _file: File,
+}
+
+impl Drop for Lock {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_file(&self.path);
+    }
+}
+
+fn lock_dir(dir: &Path) -> Result<Lock> {
+    use std::os::unix::fs::MetadataExt;
+    let path = dir.join(LOCK);
+    loop {
+        let f = OpenOptions::new()
+            .read(true)
+            .write(true)
+            .create(true)
+            .truncate(false)
+            .open(&path)
+            .map_err(|e| Error::io(&path, e))?;
+        f.lock().map_err(|e| Error::io(&path, e))?;
+        let held = f.metadata().map_err(|e| Error::io(&path, e))?;
+        // The previous holder unlinks the file before it unlocks: the lock counts only if the
+        // path still names the locked file.
+        if let Ok(now) = std::fs::symlink_metadata(&path) {
+            if now.ino() == held.ino() && now.dev() == held.dev() {
+                return Ok(Lock { path, _file: f });
+            }
+        }
+    }
+}
+
+fn sync_dir(dir: &Path) -> Result<()> {
+    File::open(dir)
+        .and_then(|d| d.sync_all())
+        .map_err(|e| Error::io(dir, e))
+}
+
+/// Refuse a set member's name that is not a plain relative path inside the directory or
+/// that is one of the protocol's own names.
+fn check_name(name: &str) -> Result<()> {
+    let p = Path::new(name);
+    let plain = !name.is_empty()
+        && p.components().all(|c| matches!(c, Component::Normal(_)))
+        && !name.starts_with(".glint");
+    if plain {
+        Ok(())
+    } else {
+        Err(Error::Invalid(format!(
+            "output file name {name:?}: not a plain relative name inside the output directory"
+        )))
+    }
+}
+
+/// Remove the staging directory (after a commit, or an uncommitted set).
+fn discard_stage(dir: &Path) -> Result<()> {
+    let s = dir.join(STAGE);
+    match std::fs::remove_dir_all(&s) {
+        Ok(()) => Ok(()),
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(()),
+        Err(e) => Err(Error::io(&s, e)),
+    }
+}
+
+/// Roll an interrupted commit forward (the lock held): rename every staged file named by the
+/// journal into place, then remove the journal and the staging directory. Without a journal,
+/// discard what is staged.
+fn recover(dir: &Path, crash_after: Option<usize>) -> Result<()> {
+    let jpath = dir.join(JOURNAL);
+    if std::fs::symlink_metadata(&jpath).is_err() {
+        return discard_stage(dir);
+    }
+    let text = super::read::read_text(&jpath, "commit journal", MAX_JOURNAL)?;
+    let stage = dir.join(STAGE);
+    let mut parents = vec![dir.to_path_buf()];
+    for (i, name) in text.lines().enumerate() {
+        if crash_after == Some(i) {
+            std::process::abort();
+        }
+        check_name(name).map_err(|e| Error::Invalid(format!("{}: {e}", jpath.display())))?;
+        let from = stage.join(name);
+        let to = dir.join(name);
+        if std::fs::symlink_metadata(&from).is_ok() {
+            std::fs::rename(&from, &to).map_err(|e| Error::io(&to, e))?;
+            if let Some(p) = to.parent() {
+                if !parents.iter().any(|q| q == p) {
+                    parents.push(p.to_path_buf());
+                }
+            }
+        }
+    }
+    for p in &parents {
+        sync_dir(p)?;
+    }
+    std::fs::remove_file(&jpath).map_err(|e| Error::io(&jpath, e))?;
+    discard_stage(dir)?;
+    sync_dir(dir)
+}
+
+/// Make `dir` readable as a consistent set: if a commit into it was interrupted (its journal
+/// is there), take the lock and roll it forward. Readers call this before reading a set; a
+/// directory without a journal is left untouched (nothing is created in it).
+pub fn settle(dir: &Path) -> Result<()> {
+    if std::fs::symlink_metadata(dir.join(JOURNAL)).is_err() {
+        return Ok(());
+    }
+    let _lock = lock_dir(dir)?;
+    recover(dir, None)
+}
+
+/// A file being written into the staging directory (buffered); finish it with
+/// [`StagedFile::finish`].
+pub struct StagedFile {
+    path: PathBuf,
+    w: BufWriter<File>,
+}
+
+impl StagedFile {
+    /// The staged file's path (for error messages).
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
+
+    /// Flush and sync the file.
+    pub fn finish(self) -> Result<()> {
+        let path = self.path;
+        let f = self
+            .w
+            .into_inner()
+            .map_err(|e| Error::io(&path, e.into_error()))?;
+        f.sync_all().map_err(|e| Error::io(&path, e))
+    }
+}
+
+impl Write for StagedFile {
+    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+        self.w.write(buf)
+    }
+    fn flush(&mut self) -> std::io::Result<()> {
+        self.w.flush()
+    }
+}
+
+impl FileSet {
+    /// Start a set in `dir` (created if missing): take the directory's lock (waiting for
+    /// another writer to finish) and settle whatever an earlier process left.
+    pub fn begin(dir: &Path) -> Result<FileSet> {
+        std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
+        let lock = lock_dir(dir)?;
+        recover(dir, None)?;
+        let stage = dir.join(STAGE);
+        std::fs::create_dir(&stage).map_err(|e| Error::io(&stage, e))?;
+        Ok(FileSet {
+            dir: dir.to_path_buf(),
+            lock: Some(lock),
+            names: vec![],
+        })
+    }
+
+    /// The output directory.
+    pub fn dir(&self) -> &Path {
+        &self.dir
+    }
+
+    /// Stage a file `name` (a relative path inside the directory, e.g. `configs/a.json`) to
+    /// be written through the returned writer.
+    pub fn create(&mut self, name: &str) -> Result<StagedFile> {
+        check_name(name)?;
+        if self.names.iter().any(|n| n == name) {
+            return Err(Error::Invalid(format!(
+                "output file {name} staged twice in one set"
+            )));
+        }
+        let path = self.dir.join(STAGE).join(name);
+        if let Some(p) = path.parent() {
+            std::fs::create_dir_all(p).map_err(|e| Error::io(p, e))?;
+        }
+        let f = File::create(&path).map_err(|e| Error::io(&path, e))?;
+        self.names.push(name.to_string());
+        Ok(StagedFile {
+            path,
+            w: BufWriter::with_capacity(1 << 20, f),
+        })
+    }
+
+    /// Stage a file `name` with the contents `bytes`.
+    pub fn add(&mut self, name: &str, bytes: &[u8]) -> Result<()> {
+        let mut f = self.create(name)?;
+        f.write_all(bytes).map_err(|e| Error::io(f.path(), e))?;
+        f.finish()
+    }
+
+    /// Stage a file `name` with the contents `bytes` and the permission bits `mode` (e.g.
+    /// `0o755` for a script).
+    pub fn add_with_mode(&mut self, name: &str, bytes: &[u8], mode: u32) -> Result<()> {
+        use std::os::unix::fs::PermissionsExt;
+        self.add(name, bytes)?;
+        let p = self.dir.join(STAGE).join(name);
+        std::fs::set_permissions(&p, std::fs::Permissions::from_mode(mode))
+            .map_err(|e| Error::io(&p, e))
+    }
+
+    /// Commit the set: after this returns `Ok`, every staged file is in place; if it returns
+    /// an error before the commit point (a destination that is a directory, a full disk), the
+    /// directory holds the old files and nothing staged is left.
+    pub fn commit(mut self) -> Result<()> {
+        let dir = self.dir.clone();
+        // Destinations: a regular file, a symbolic link (replaced, not followed) or nothing;
+        // the parents directories (created here, before the commit point).
+        for name in &self.names {
+            let to = dir.join(name);
+            let mut p = to.parent();
+            while let Some(q) = p.filter(|q| *q != dir) {
+                if let Ok(m) = std::fs::symlink_metadata(q) {
+                    if !m.is_dir() {
+                        return Err(Error::Invalid(format!(
+                            "output {}: {} is not a directory",
+                            to.display(),
+                            q.display()
+                        )));
+                    }
+                }
+                p = q.parent();
+            }
+            if let Ok(m) = std::fs::symlink_metadata(&to) {
+                if m.is_dir() {
+                    return Err(Error::Invalid(format!(
+                        "output {}: is a directory (allowed: a regular file or nothing)",
+                        to.display()
+                    )));
+                }
+            }
+        }
+        for name in &self.names {
+            if let Some(p) = dir.join(name).parent() {
+                std::fs::create_dir_all(p).map_err(|e| Error::io(p, e))?;
+            }
+        }
+        let staged_journal = dir.join(STAGE).join(JOURNAL);
+        let mut text = String::new();
+        for n in &self.names {
+            text.push_str(n);
+            text.push('\n');
+        }
+        let mut j = File::create(&staged_journal).map_err(|e| Error::io(&staged_journal, e))?;
+        j.write_all(text.as_bytes())
+            .and_then(|()| j.sync_all())
+            .map_err(|e| Error::io(&staged_journal, e))?;
+        sync_dir(&dir.join(STAGE))?;
+        let jpath = dir.join(JOURNAL);
+        std::fs::rename(&staged_journal, &jpath).map_err(|e| Error::io(&jpath, e))?;
+        sync_dir(&dir)?;
+        // The commit point: from here on the new set wins, whoever finishes the renames.
+        self.names.clear();
+        let crash = std::env::var("GLINT_TEST_CRASH_IN_COMMIT")
+            .ok()
+            .and_then(|v| v.parse().ok());
+        recover(&dir, crash)?;
+        self.lock.take();
+        Ok(())
+    }
+}
+
+impl Drop for FileSet {
+    fn drop(&mut self) {
+        if self.lock.is_some() {
+            // Not committed: discard the staged files (before the commit point the journal
+            // does not exist, so this never touches a committed set).
+            if std::fs::symlink_metadata(self.dir.join(JOURNAL)).is_err() {
+                let _ = discard_stage(&self.dir);
+            }
+        }
+    }
+}
+
+/// Write one file atomically: a set of one file (`path`'s directory locked, the file staged
+/// and renamed into place).
+pub fn write_one(path: &Path, bytes: &[u8]) -> Result<()> {
+    let name = path
+        .file_name()
+        .and_then(|n| n.to_str())
+        .ok_or_else(|| Error::Invalid(format!("{}: no file name", path.display())))?;
+    let dir = match path.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p,
+        _ => Path::new("."),
+    };
+    let mut set = FileSet::begin(dir)?;
+    set.add(name, bytes)?;
+    set.commit()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn names(d: &Path) -> Vec<String> {
+        let mut v: Vec<String> = std::fs::read_dir(d)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().into_string().unwrap())
+            .collect();
+        v.sort();
+        v
+    }
+
+    #[test]
+    fn an_uncommitted_set_leaves_nothing() {
+        let d = tempfile::tempdir().unwrap();
+        std::fs::write(d.path().join("a"), "old").unwrap();
+        {
+            let mut s = FileSet::begin(d.path()).unwrap();
+            s.add("a", b"new").unwrap();
+            s.add("b", b"new").unwrap();
+        }
+        assert_eq!(names(d.path()), ["a"]);
+        assert_eq!(std::fs::read(d.path().join("a")).unwrap(), b"old");
+    }
+
+    #[test]
+    fn a_directory_in_the_way_refuses_the_whole_set() {
+        let d = tempfile::tempdir().unwrap();
+        std::fs::create_dir(d.path().join("b")).unwrap();
+        let mut s = FileSet::begin(d.path()).unwrap();
+        s.add("a", b"new").unwrap();
+        s.add("b", b"new").unwrap();
+        let e = s.commit().unwrap_err().to_string();
+        assert!(e.contains("is a directory"), "{e}");
+        assert_eq!(names(d.path()), ["b"]);
+    }
+
+    #[test]
+    fn a_journal_is_rolled_forward_and_a_bare_stage_discarded() {
+        let d = tempfile::tempdir().unwrap();
+        let dir = d.path();
+        std::fs::write(dir.join("a"), "old").unwrap();
+        std::fs::write(dir.join("b"), "old").unwrap();
+        // as a kill after renaming `a` leaves it
+        std::fs::create_dir(dir.join(STAGE)).unwrap();
+        std::fs::write(dir.join(STAGE).join("b"), "new").unwrap();
+        std::fs::write(dir.join("a"), "new").unwrap();
+        std::fs::write(dir.join(JOURNAL), "a\nb\n").unwrap();
+        settle(dir).unwrap();
+        assert_eq!(names(dir), ["a", "b"]);
+        assert_eq!(std::fs::read(dir.join("b")).unwrap(), b"new");
+        // a stage without a journal: an uncommitted set, discarded by the next writer
+        std::fs::create_dir(dir.join(STAGE)).unwrap();
+        std::fs::write(dir.join(STAGE).join("a"), "newer").unwrap();
+        settle(dir).unwrap();
+        assert!(
+            dir.join(STAGE).exists(),
+            "readers leave an uncommitted stage alone"
+        );
+        FileSet::begin(dir).unwrap();
+        assert_eq!(names(dir), ["a", "b"]);
+        assert_eq!(std::fs::read(dir.join("a")).unwrap(), b"new");
+    }
+
+    #[test]
+    fn names_outside_the_directory_are_refused() {
+        let d = tempfile::tempdir().unwrap();
+        let mut s = FileSet::begin(d.path()).unwrap();
+        for bad in ["", "../x", "/etc/x", "a/../../x", ".glint-commit", "./a"] {
+            assert!(s.add(bad, b"x").is_err(), "{bad:?}");
+        }
+    }
+}
