@@ -303,3 +303,213 @@ fn closed_or_full_output_is_not_a_panic() {
         .unwrap();
     assert_eq!(o.status.code(), Some(2), "{o:?}");
 }
+
+/// glint with `args` under a 4 GB address-space limit and a 60 s deadline (an old build
+/// that allocates by a claimed count aborts or is killed instead of exhausting the machine).
+fn bounded(args: &[&str]) -> Output {
+    let mut cmd = format!(
+        "ulimit -v 4000000; exec timeout -s KILL 60 '{}'",
+        bin().display()
+    );
+    for a in args {
+        cmd += &format!(" '{a}'");
+    }
+    Command::new("sh").args(["-c", &cmd]).output().unwrap()
+}
+
+fn merge_bounded(dirs: &[&Path], out: &Path) -> Output {
+    let mut args = vec!["merge"];
+    args.extend(dirs.iter().map(|d| d.to_str().unwrap()));
+    args.extend(["--out", out.to_str().unwrap()]);
+    bounded(&args)
+}
+
+/// Damaged sweep states: short or long arrays, absurd chunk counts and sample counts, an
+/// inverted n range, counts that overflow when added — one line, exit 2, nothing written.
+#[test]
+fn merge_refuses_malformed_states() {
+    let t = tempfile::tempdir().unwrap();
+    let shard = |k: u32| {
+        let d = t.path().join(format!("s{k}"));
+        let o = glint(&[
+            "sweep",
+            "--config",
+            "q8",
+            "--widths",
+            "8..=9",
+            "--shard",
+            &format!("{k}/2"),
+            "--out",
+            d.to_str().unwrap(),
+            "--quiet",
+        ]);
+        assert!(o.status.success(), "{o:?}");
+        d
+    };
+    let (s0, s1) = (shard(0), shard(1));
+    let read = |d: &Path| -> serde_json::Value {
+        serde_json::from_str(&std::fs::read_to_string(d.join("sweep-state.json")).unwrap()).unwrap()
+    };
+    // the two shards merge
+    let out = t.path().join("ok");
+    let o = merge_bounded(&[&s0, &s1], &out);
+    assert!(o.status.success(), "{o:?}");
+    type Edit = fn(&mut serde_json::Value);
+    let cases: Vec<(&str, Edit, &str)> = vec![
+        (
+            "short albedo_sum",
+            |s| {
+                let a = &mut s["configs"][0]["acc"]["albedo_sum"];
+                a.as_array_mut().unwrap().truncate(5);
+            },
+            "albedo_sum has 5 entries",
+        ),
+        (
+            "long albedo_sum",
+            |s| {
+                let a = s["configs"][0]["acc"]["albedo_sum"]
+                    .as_array()
+                    .unwrap()
+                    .clone();
+                s["configs"][0]["acc"]["albedo_sum"]
+                    .as_array_mut()
+                    .unwrap()
+                    .extend(a);
+            },
+            "albedo_sum has 2018 entries",
+        ),
+        (
+            "total_chunks 2^32-1",
+            |s| s["configs"][0]["total_chunks"] = 4294967295u32.into(),
+            "total_chunks 4294967295",
+        ),
+        (
+            "a chunk of another shard",
+            |s| {
+                let c = s["configs"][1]["acc"]["chunks"].as_array_mut().unwrap();
+                c.push(15.into());
+            },
+            "chunks are not chunks",
+        ),
+        (
+            "count beyond u64 when added",
+            |s| {
+                let st = &mut s["configs"][0]["acc"]["lobe_cs16"];
+                st["count"] = u64::MAX.into();
+                st["faithful"] = u64::MAX.into();
+                st["exact"] = u64::MAX.into();
+            },
+            "overflow",
+        ),
+        (
+            "exact above count",
+            |s| s["configs"][0]["acc"]["out_cs16"]["exact"] = (1u64 << 60).into(),
+            "do not hold",
+        ),
+        (
+            "n range inverted",
+            |s| {
+                s["spec"]["n_lo"] = 500.into();
+                s["spec"]["n_hi"] = 20.into();
+            },
+            "n range 500..=20",
+        ),
+        (
+            "2^63 samples",
+            |s| {
+                s["spec"]["mode"] =
+                    serde_json::json!({"kind": "sampled", "samples": 1u64 << 63, "seed": 1});
+                for c in s["configs"].as_array_mut().unwrap() {
+                    c["mode"] =
+                        serde_json::json!({"kind": "sampled", "samples": 1u64 << 63, "seed": 1});
+                }
+            },
+            "samples",
+        ),
+        (
+            "shard count 0",
+            |s| s["shard"] = serde_json::json!({"k": 0, "of": 0}),
+            "shard 0 of 0",
+        ),
+    ];
+    for (i, (case, edit, want)) in cases.iter().enumerate() {
+        // the edit goes into both shards (so that they still agree with each other)
+        let dirs: Vec<PathBuf> = [&s0, &s1]
+            .iter()
+            .enumerate()
+            .map(|(k, d)| {
+                let mut s = read(d);
+                if k == 0 || case.contains("range") || case.contains("samples") {
+                    edit(&mut s);
+                }
+                let nd = t.path().join(format!("c{i}-{k}"));
+                std::fs::create_dir_all(&nd).unwrap();
+                write_json(&nd.join("sweep-state.json"), &s);
+                nd
+            })
+            .collect();
+        let out = t.path().join(format!("out{i}"));
+        let o = merge_bounded(&[&dirs[0], &dirs[1]], &out);
+        refused(&o, want, case);
+        assert!(!out.exists(), "{case}: wrote {}", out.display());
+    }
+}
+
+/// Counts, ranges and input files are bounded before anything is allocated for them.
+#[test]
+fn inputs_are_bounded_before_allocation() {
+    let t = tempfile::tempdir().unwrap();
+    let out = t.path().join("out");
+    let o = out.to_str().unwrap();
+    let big = t.path().join("big.json");
+    std::fs::write(&big, vec![b' '; (16 << 20) + 1]).unwrap();
+    let big = big.to_str().unwrap();
+    let cases: Vec<(Vec<&str>, &str)> = vec![
+        (
+            vec![
+                "sweep",
+                "--config",
+                "q8",
+                "--samples",
+                "1099511627777",
+                "--out",
+                o,
+            ],
+            "--samples 1099511627777",
+        ),
+        (
+            vec![
+                "sweep",
+                "--config",
+                "q8",
+                "--widths",
+                "8..=4000000000",
+                "--out",
+                o,
+            ],
+            "width out of range",
+        ),
+        (
+            vec!["sweep", "--config", "/dev/zero", "--out", o],
+            "not a regular file",
+        ),
+        (
+            vec!["sweep", "--config", big, "--out", o],
+            "larger than the limit",
+        ),
+        (
+            vec!["render", "/dev/zero", "--out", o],
+            "not a regular file",
+        ),
+        (vec!["render", big, "--out", o], "larger than the limit"),
+        (
+            vec!["vectors", "--config", "/dev/zero", "--out", o],
+            "not a regular file",
+        ),
+    ];
+    for (args, want) in &cases {
+        let r = bounded(args);
+        refused(&r, want, &format!("{args:?}"));
+        assert!(!out.exists(), "{args:?} wrote {o}");
+    }
+}

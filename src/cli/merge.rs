@@ -2,7 +2,7 @@
 
 use super::sweep::{write_outputs, STATE_FILE};
 use clap::Args;
-use glint::sweep::{self, Shard, State};
+use glint::sweep::{Merger, Shard, State};
 use glint::{Error, Result};
 use std::path::PathBuf;
 use std::time::Instant;
@@ -26,18 +26,18 @@ pub struct MergeArgs {
 
 pub fn run(a: MergeArgs) -> Result<i32> {
     let t = Instant::now();
-    let mut states = vec![];
+    // One state at a time: memory is the merged state and one shard's, whatever the count.
+    let mut shards = vec![];
+    let mut merger = Merger::new();
     for d in &a.dirs {
         // an interrupted commit into the shard's directory is completed first
         glint::io::commit::settle(d)?;
-        let p = d.join(STATE_FILE);
-        let text = std::fs::read_to_string(&p).map_err(|e| Error::io(&p, e))?;
-        let s: State = serde_json::from_str(&text)
-            .map_err(|e| Error::Invalid(format!("{}: not a sweep state: {e}", p.display())))?;
-        states.push(s);
+        let s = State::read(&d.join(STATE_FILE))?;
+        shards.push(s.shard);
+        merger.add(s)?;
     }
-    check_shard_set(&states.iter().map(|s| s.shard).collect::<Vec<_>>())?;
-    let merged = sweep::merge(&states)?;
+    check_shard_set(&shards)?;
+    let merged = merger.finish()?;
     write_outputs(&a.out, &merged, t.elapsed().as_secs_f64(), !a.hw)?;
     outln!("{}", a.out.join("report.md").display());
     Ok(0)

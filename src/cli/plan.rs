@@ -65,10 +65,7 @@ fn sweep_state(glint: &Path, sweep: &[String], scratch: &Path) -> Result<State> 
         let line = line.strip_prefix("glint: ").unwrap_or(line);
         return Err(Error::Input(format!("plan: the sweep's arguments: {line}")));
     }
-    let p = scratch.join(STATE_FILE);
-    let text = std::fs::read_to_string(&p).map_err(|e| Error::io(&p, e))?;
-    serde_json::from_str(&text)
-        .map_err(|e| Error::Invalid(format!("{}: not a sweep state: {e}", p.display())))
+    State::read(&scratch.join(STATE_FILE))
 }
 
 fn utf8(p: &Path) -> Result<&str> {

@@ -32,7 +32,8 @@ pub struct SweepArgs {
     /// Every input code × every n, whatever the size.
     #[arg(long, conflicts_with_all = ["samples", "seed"])]
     exhaustive: bool,
-    /// Stratified sampling with about this many samples per config (plus the hard cases).
+    /// Stratified sampling with about this many samples per config (plus the hard cases);
+    /// 1..=2^40 (1099511627776).
     #[arg(long)]
     samples: Option<u64>,
     /// Seed of the sampling.
@@ -128,8 +129,11 @@ pub fn run(a: SweepArgs) -> Result<i32> {
         Some(Mode::Exhaustive)
     } else if a.samples.is_some() || a.seed.is_some() {
         let samples = a.samples.unwrap_or(sweep::DEFAULT_SAMPLES);
-        if samples == 0 {
-            return Err(Error::Input("--samples must be at least 1".into()));
+        if !(1..=sweep::MAX_SAMPLES).contains(&samples) {
+            return Err(Error::Input(format!(
+                "--samples {samples}: out of range (allowed: 1..={} = 2^40)",
+                sweep::MAX_SAMPLES
+            )));
         }
         Some(Mode::Sampled {
             samples,

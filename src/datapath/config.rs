@@ -480,12 +480,14 @@ impl Config {
         if let Some(c) = Config::preset(spec) {
             return Ok(c);
         }
-        let text = std::fs::read_to_string(spec).map_err(|e| {
-            Error::Invalid(format!(
+        let path = std::path::Path::new(spec);
+        if let Err(e) = std::fs::metadata(path) {
+            return Err(Error::Invalid(format!(
                 "config '{spec}': not a preset ({}, any qN with N = {PRESET_MIN_FRAC}..={PRESET_MAX_FRAC}, qN-ROUNDING) and not a readable file: {e}",
                 PRESETS.join(", ")
-            ))
-        })?;
+            )));
+        }
+        let text = crate::io::read::read_text(path, "config", crate::io::read::MAX_TEXT_FILE)?;
         Config::from_json(&text, spec)
     }
 

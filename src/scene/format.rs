@@ -298,14 +298,27 @@ fn resolve(spec: &ConfigSpec, base: &Path, origin: &str) -> Result<Config> {
             if let Some(c) = Config::preset(s) {
                 return Ok(c);
             }
+            // a plain file name beside the scene: a scene cannot make glint read elsewhere
+            let mut parts = Path::new(s).components();
+            let plain = matches!(parts.next(), Some(std::path::Component::Normal(_)))
+                && parts.next().is_none()
+                && !s.contains(['/', '\\']);
+            if !plain {
+                return Err(Error::Invalid(format!(
+                    "scene {origin}: config '{s}' is neither a preset ({}) nor a plain file name (allowed: a preset, or NAME.json in the scene's folder)",
+                    crate::datapath::PRESETS.join(", ")
+                )));
+            }
             let p = base.join(s);
-            let text = std::fs::read_to_string(&p).map_err(|e| {
-                Error::Invalid(format!(
+            if let Err(e) = std::fs::metadata(&p) {
+                return Err(Error::Invalid(format!(
                     "scene {origin}: config '{s}' is not a preset ({}) and {} is not readable: {e}",
                     crate::datapath::PRESETS.join(", "),
                     p.display()
-                ))
-            })?;
+                )));
+            }
+            let text = crate::io::read::read_text(&p, "config", crate::io::read::MAX_TEXT_FILE)
+                .map_err(|e| Error::Invalid(format!("scene {origin}: {e}")))?;
             Config::from_json(&text, &p.display().to_string())
         }
     }
@@ -402,7 +415,7 @@ impl Scene {
 
     /// Read and parse a scene file (config paths relative to its folder).
     pub fn load(path: &Path, override_config: Option<&Config>) -> Result<Scene> {
-        let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+        let text = crate::io::read::read_text(path, "scene", crate::io::read::MAX_TEXT_FILE)?;
         let base = path.parent().unwrap_or(Path::new("."));
         Scene::from_json(&text, &path.display().to_string(), base, override_config)
     }

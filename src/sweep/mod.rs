@@ -84,8 +84,10 @@ pub use family::expand;
 pub use parse::{parse_n_range, parse_roundings, parse_widths};
 pub use plan::{BLOCK, EXACT_ENERGY_LIMIT, N_GROUP};
 pub use refs::{cos_n_at, CosPow};
-pub use spec::{Mode, Shard, Spec, COUNT_VAR, DEFAULT_SAMPLES, DEFAULT_SEED, EXHAUSTIVE_LIMIT};
-pub use state::{merge, Acc, ConfigRun, RowPaths, State};
+pub use spec::{
+    Mode, Shard, Spec, COUNT_VAR, DEFAULT_SAMPLES, DEFAULT_SEED, EXHAUSTIVE_LIMIT, MAX_SAMPLES,
+};
+pub use state::{merge, Acc, ConfigRun, Merger, RowPaths, State, MAX_STATE_FILE};
 pub use stats::{ArgMax, Stats, SQ_SCALE, SUM_SCALE};
 
 use crate::datapath::{Config, Pipeline};

@@ -55,8 +55,13 @@ pub fn parse_widths(s: &str) -> Result<Vec<u32>> {
             if hi < a {
                 return Err(bad("empty range"));
             }
+            // bounds first: a range is expanded only inside the allowed widths
+            if !WIDTHS.contains(&a) || !WIDTHS.contains(&hi) {
+                return Err(bad("width out of range"));
+            }
             (a..=hi).collect()
         }
+        None if s.len() > 4096 => return Err(bad("longer than 4096 characters")),
         None => s
             .split(',')
             .map(|t| t.trim().parse().map_err(|_| bad("not a number")))

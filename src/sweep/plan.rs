@@ -210,6 +210,26 @@ impl Ctx {
         self
     }
 
+    /// `chunks().len()`, computed without listing them (to check a count read from a file
+    /// before anything is allocated for it).
+    pub(super) fn chunk_count(&self) -> u64 {
+        let codes = self.one + 1;
+        match self.mode {
+            Mode::Exhaustive => {
+                codes.div_ceil(BLOCK) * ((self.spec.n_hi - self.spec.n_lo) / N_GROUP + 1) as u64
+            }
+            Mode::Sampled { .. } => {
+                let strata = (self.spec.n_hi - self.spec.n_lo + 1) as u64 + 1;
+                if self.energy_exact {
+                    let lo = *self.lit.iter().min().unwrap_or(&codes);
+                    strata + codes.div_ceil(BLOCK) - lo / BLOCK
+                } else {
+                    strata
+                }
+            }
+        }
+    }
+
     pub(super) fn chunks(&self) -> Vec<Chunk> {
         match self.mode {
             Mode::Exhaustive => {
@@ -249,6 +269,47 @@ impl Ctx {
                 }
                 v
             }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::datapath::Config;
+
+    #[test]
+    fn the_computed_chunk_count_is_the_listed_one() {
+        for (cfg, mode, n_lo, n_hi) in [
+            ("q8", None, 16, 1024),
+            ("q8", None, 16, 79),
+            ("q8", None, 300, 300),
+            ("q12", Some(Mode::Exhaustive), 17, 1000),
+            (
+                "q16",
+                Some(Mode::Sampled {
+                    samples: 1000,
+                    seed: 1,
+                }),
+                16,
+                1024,
+            ),
+            ("q24", None, 16, 1024),
+            ("q24", None, 900, 1024),
+        ] {
+            let p = Pipeline::new(&Config::preset(cfg).unwrap()).unwrap();
+            let spec = Spec {
+                n_lo,
+                n_hi,
+                mode,
+                ..Spec::default()
+            };
+            let ctx = Ctx::new(&p, &spec);
+            assert_eq!(
+                ctx.chunk_count(),
+                ctx.chunks().len() as u64,
+                "{cfg} {mode:?} {n_lo}..={n_hi}"
+            );
         }
     }
 }

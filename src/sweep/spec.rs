@@ -8,6 +8,9 @@ use serde::{Deserialize, Serialize};
 pub const EXHAUSTIVE_LIMIT: u64 = 1 << 30;
 /// Default sample count of a sampled sweep (per config).
 pub const DEFAULT_SAMPLES: u64 = 1 << 24;
+/// The most samples per config a sampled sweep takes (2^40: hours on a cluster, far below
+/// where the accumulators could overflow).
+pub const MAX_SAMPLES: u64 = 1 << 40;
 /// Default seed.
 pub const DEFAULT_SEED: u64 = 1;
 

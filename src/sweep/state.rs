@@ -1,11 +1,16 @@
 //! The sweep's results: the exactly mergeable accumulators of one config, a config's run,
 //! and a whole (or sharded) sweep's state, with the merge of shard states.
 
-use super::spec::{Mode, Shard, Spec};
+use super::plan::Ctx;
+use super::spec::{Mode, Shard, Spec, MAX_SAMPLES};
 use super::stats::{self, Stats};
-use crate::datapath::{Config, N_COUNT};
+use crate::datapath::{Config, Pipeline, N_COUNT, N_MAX, N_MIN};
 use crate::error::{Error, Result};
 use serde::{Deserialize, Serialize};
+use std::path::Path;
+
+/// The largest sweep-state file read (bytes): room for some 30 million chunk indices.
+pub const MAX_STATE_FILE: u64 = 256 << 20;
 
 /// The raw accumulators of one config's sweep (or shard of it).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -65,6 +70,30 @@ impl Acc {
         }
         self.chunks.extend_from_slice(&o.chunks);
         self.chunks.sort_unstable();
+    }
+
+    /// Whether [`Acc::merge`] with `o` keeps every count and sum in range.
+    fn merge_fits(&self, o: &Acc) -> bool {
+        let s = [
+            (&self.lobe_cs16, &o.lobe_cs16),
+            (&self.lobe_cos_n, &o.lobe_cos_n),
+            (&self.out_cs16, &o.out_cs16),
+            (&self.out_cos_n, &o.out_cos_n),
+        ];
+        s.iter().all(|(a, b)| {
+            a.count.checked_add(b.count).is_some()
+                && a.exact.checked_add(b.exact).is_some()
+                && a.faithful.checked_add(b.faithful).is_some()
+                && a.sum.checked_add(b.sum).is_some()
+                && a.sumsq.checked_add(b.sumsq).is_some()
+        }) && self.pairs.checked_add(o.pairs).is_some()
+            && self.lobe_decreases.checked_add(o.lobe_decreases).is_some()
+            && self.out_decreases.checked_add(o.out_decreases).is_some()
+            && self
+                .albedo_sum
+                .iter()
+                .zip(&o.albedo_sum)
+                .all(|(a, b)| a.checked_add(*b).is_some())
     }
 }
 
@@ -133,41 +162,191 @@ pub struct State {
     pub configs: Vec<ConfigRun>,
 }
 
-/// Merge shard states into the state of the whole sweep. Fails unless every state has the same
-/// spec and configs and together they cover every chunk exactly once.
-pub fn merge(states: &[State]) -> Result<State> {
-    let first = states
-        .first()
-        .ok_or_else(|| Error::Invalid("merge: no shard states given".into()))?;
-    let mut out = first.clone();
-    for s in &states[1..] {
-        if s.spec != first.spec || s.configs.len() != first.configs.len() {
+impl State {
+    /// Read a state file (at most [`MAX_STATE_FILE`] bytes) and [`State::validate`] it.
+    pub fn read(path: &Path) -> Result<State> {
+        let text = crate::io::read::read_text(path, "sweep state", MAX_STATE_FILE)?;
+        let s: State = serde_json::from_str(&text)
+            .map_err(|e| Error::Invalid(format!("{}: not a sweep state: {e}", path.display())))?;
+        s.validate()
+            .map_err(|e| Error::Invalid(format!("{}: {e}", path.display())))?;
+        Ok(s)
+    }
+
+    /// Check a state read from a file against what a sweep writes: the spec's n range and
+    /// sample count in range, a shard index below its count, every config buildable with the
+    /// mode the spec gives it, its chunk count the one its sweep has (computed, not listed),
+    /// exactly this shard's chunks, one albedo sum per n, and counts that agree (exact ≤
+    /// faithful ≤ count, decreases ≤ pairs). Nothing is allocated by a claimed count.
+    pub fn validate(&self) -> Result<()> {
+        let bad = |m: String| Err(Error::Invalid(format!("not a sweep state: {m}")));
+        let sp = &self.spec;
+        if !(N_MIN <= sp.n_lo && sp.n_lo <= sp.n_hi && sp.n_hi <= N_MAX) {
+            return bad(format!(
+                "spec n range {}..={} (allowed: {N_MIN} <= n_lo <= n_hi <= {N_MAX})",
+                sp.n_lo, sp.n_hi
+            ));
+        }
+        let sampled_ok = |m: &Mode| match m {
+            Mode::Sampled { samples, .. } => (1..=MAX_SAMPLES).contains(samples),
+            Mode::Exhaustive => true,
+        };
+        if !sp.mode.as_ref().is_none_or(sampled_ok) {
+            return bad(format!(
+                "spec mode {:?} (allowed: 1..={MAX_SAMPLES} samples)",
+                sp.mode
+            ));
+        }
+        if self.shard.of == 0 || self.shard.k >= self.shard.of {
+            return bad(format!(
+                "shard {} of {} (allowed: an index below a count of at least 1)",
+                self.shard.k, self.shard.of
+            ));
+        }
+        for c in &self.configs {
+            let name = &c.config.name;
+            let p = Pipeline::new(&c.config)
+                .map_err(|e| Error::Invalid(format!("not a sweep state: {e}")))?;
+            let ctx = Ctx::new(&p, sp);
+            if c.mode != ctx.mode {
+                return bad(format!(
+                    "config {name}: mode {:?}, but the spec gives {:?}",
+                    c.mode, ctx.mode
+                ));
+            }
+            let total = ctx.chunk_count();
+            if c.total_chunks as u64 != total {
+                return bad(format!(
+                    "config {name}: total_chunks {} (this config's sweep has {total})",
+                    c.total_chunks
+                ));
+            }
+            let want = self.shard.range(total as usize);
+            let a = &c.acc;
+            if a.chunks.len() != want.len()
+                || !a
+                    .chunks
+                    .iter()
+                    .zip(want.clone())
+                    .all(|(&k, w)| k as usize == w)
+            {
+                return bad(format!(
+                    "config {name}: chunks are not chunks {}..{} of shard {} of {}",
+                    want.start, want.end, self.shard.k, self.shard.of
+                ));
+            }
+            if a.albedo_sum.len() != N_COUNT {
+                return bad(format!(
+                    "config {name}: albedo_sum has {} entries (allowed: {N_COUNT}, one per n)",
+                    a.albedo_sum.len()
+                ));
+            }
+            for (what, s) in [
+                ("lobe_cs16", &a.lobe_cs16),
+                ("lobe_cos_n", &a.lobe_cos_n),
+                ("out_cs16", &a.out_cs16),
+                ("out_cos_n", &a.out_cos_n),
+            ] {
+                if !(s.exact <= s.faithful && s.faithful <= s.count) {
+                    return bad(format!(
+                        "config {name}: {what} counts exact {} <= faithful {} <= count {} do not hold",
+                        s.exact, s.faithful, s.count
+                    ));
+                }
+                if s.max_lsb < 0.0 {
+                    return bad(format!("config {name}: {what} max_lsb {}", s.max_lsb));
+                }
+            }
+            if a.lobe_decreases > a.pairs || a.out_decreases > a.pairs {
+                return bad(format!(
+                    "config {name}: more decreases than the {} pairs compared",
+                    a.pairs
+                ));
+            }
+        }
+        Ok(())
+    }
+}
+
+/// A merge of shard states fed one at a time (memory: the merged state and one input).
+pub struct Merger {
+    out: Option<State>,
+}
+
+impl Default for Merger {
+    fn default() -> Merger {
+        Merger::new()
+    }
+}
+
+impl Merger {
+    /// An empty merge.
+    pub fn new() -> Merger {
+        Merger { out: None }
+    }
+
+    /// Add a shard state; fails unless it has the same spec and configs as the first and
+    /// the merged counts stay in range.
+    pub fn add(&mut self, s: State) -> Result<()> {
+        let Some(out) = &mut self.out else {
+            self.out = Some(s);
+            return Ok(());
+        };
+        if s.spec != out.spec || s.configs.len() != out.configs.len() {
             return Err(Error::Invalid(
                 "merge: shards come from different sweeps (spec or config list differs)".into(),
             ));
         }
-        for (o, c) in out.configs.iter_mut().zip(&s.configs) {
-            if o.config != c.config || o.mode != c.mode {
+        for (o, c) in out.configs.iter().zip(&s.configs) {
+            if o.config != c.config || o.mode != c.mode || o.total_chunks != c.total_chunks {
                 return Err(Error::Invalid(format!(
                     "merge: shards come from different sweeps (config {} vs {})",
                     o.config.name, c.config.name
                 )));
             }
+            if !o.acc.merge_fits(&c.acc) {
+                return Err(Error::Invalid(format!(
+                    "merge: config {}: the shards' counts overflow when added (not shards of one sweep)",
+                    o.config.name
+                )));
+            }
+        }
+        for (o, c) in out.configs.iter_mut().zip(&s.configs) {
             o.acc.merge(&c.acc);
             o.paths.merge(&c.paths);
         }
+        Ok(())
     }
-    for c in &out.configs {
-        let want: Vec<u32> = (0..c.total_chunks).collect();
-        if c.acc.chunks != want {
-            return Err(Error::Invalid(format!(
-                "merge: config {}: the shards cover {} of {} chunks (missing or duplicated shards)",
-                c.config.name,
-                c.acc.chunks.len(),
-                c.total_chunks
-            )));
+
+    /// The merged state; fails unless the shards covered every chunk exactly once.
+    pub fn finish(self) -> Result<State> {
+        let mut out = self
+            .out
+            .ok_or_else(|| Error::Invalid("merge: no shard states given".into()))?;
+        for c in &out.configs {
+            let ch = &c.acc.chunks;
+            let exact = ch.len() as u64 == c.total_chunks as u64
+                && ch.iter().enumerate().all(|(i, &k)| k as usize == i);
+            if !exact {
+                return Err(Error::Invalid(format!(
+                    "merge: config {}: the shards cover {} of {} chunks (missing or duplicated shards)",
+                    c.config.name,
+                    ch.len(),
+                    c.total_chunks
+                )));
+            }
         }
+        out.shard = Shard::ALL;
+        Ok(out)
     }
-    out.shard = Shard::ALL;
-    Ok(out)
+}
+
+/// Merge shard states into the state of the whole sweep. Fails unless every state has the same
+/// spec and configs and together they cover every chunk exactly once.
+pub fn merge(states: &[State]) -> Result<State> {
+    let mut m = Merger::new();
+    for s in states {
+        m.add(s.clone())?;
+    }
+    m.finish()
 }
