@@ -513,3 +513,76 @@ fn inputs_are_bounded_before_allocation() {
         assert!(!out.exists(), "{args:?} wrote {o}");
     }
 }
+
+/// A scene value whose products could overflow or underflow to inf/NaN is refused at parse
+/// time, naming its JSON path; a scene's config is a preset or a plain name beside it.
+#[test]
+fn scene_values_that_could_overflow_are_refused_with_their_path() {
+    let t = tempfile::tempdir().unwrap();
+    let text = std::fs::read_to_string(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/scenes/four.json"),
+    )
+    .unwrap();
+    let base: serde_json::Value = serde_json::from_str(&text).unwrap();
+    type Edit = fn(&mut serde_json::Value);
+    let cases: Vec<(Edit, &str)> = vec![
+        (
+            |s| s["lights"][0]["direction"] = serde_json::json!([1e-320, 0, 0]),
+            "lights[0]: direction",
+        ),
+        (
+            |s| s["materials"][0]["ks"] = serde_json::json!([1e308, 1, 1]),
+            "materials[0].ks",
+        ),
+        (
+            |s| s["materials"][2]["kd"] = serde_json::json!([1, 1e300, 1]),
+            "materials[2].kd",
+        ),
+        (
+            |s| s["lights"][1]["intensity"] = serde_json::json!([1e308, 1e308, 1e308]),
+            "lights[1]: intensity",
+        ),
+        (|s| s["exposure"] = serde_json::json!(1e308), "exposure"),
+        (|s| s["exposure"] = serde_json::json!(1e-320), "exposure"),
+        (
+            |s| s["camera"]["position"] = serde_json::json!([0, 0.3, 1e300]),
+            "camera.position",
+        ),
+        (
+            |s| s["camera"]["up"] = serde_json::json!([0, 1e-200, 0]),
+            "camera.up",
+        ),
+        (
+            |s| s["objects"][1]["radius"] = serde_json::json!(1e300),
+            "objects[1]: radius",
+        ),
+        (
+            |s| s["objects"][3]["center"] = serde_json::json!([1e200, 0, 0]),
+            "objects[3]: center",
+        ),
+        (
+            |s| s["config"] = "../../etc/passwd".into(),
+            "plain file name",
+        ),
+        (
+            |s| s["materials"][1]["config"] = "/etc/passwd".into(),
+            "plain file name",
+        ),
+    ];
+    for (i, (edit, want)) in cases.iter().enumerate() {
+        let mut s = base.clone();
+        edit(&mut s);
+        let p = t.path().join(format!("s{i}.json"));
+        write_json(&p, &s);
+        let out = t.path().join(format!("out{i}"));
+        let o = glint(&[
+            "render",
+            p.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--quiet",
+        ]);
+        refused(&o, want, &format!("case {i} ({want})"));
+        assert!(!out.exists(), "case {i}: wrote {}", out.display());
+    }
+}

@@ -17,24 +17,79 @@ pub const MAX_RESOLUTION: u32 = 8192;
 /// A 3-vector.
 pub type Vec3 = [f64; 3];
 
-fn finite3<'de, D: Deserializer<'de>>(d: D) -> std::result::Result<Vec3, D::Error> {
+/// The largest magnitude of a coordinate, colour or intensity component: every product the
+/// renderer forms of them (squared distances, intensity · colour · exposure) stays finite.
+pub const MAX_COMPONENT: f64 = 1e6;
+/// The shortest direction vector (its normalization must not underflow).
+pub const MIN_DIRECTION: f64 = 1e-6;
+/// The range of `exposure` and of a sphere's radius.
+pub const SCALE_RANGE: (f64, f64) = (1e-6, 1e6);
+
+/// `what` names the field in messages where the JSON path cannot (inside the tagged lights
+/// and objects, whose fields serde buffers).
+fn finite3_named<'de, D: Deserializer<'de>>(
+    d: D,
+    what: &str,
+) -> std::result::Result<Vec3, D::Error> {
     let v = <[f64; 3]>::deserialize(d)?;
-    if v.iter().all(|c| c.is_finite()) {
+    if v.iter().all(|c| c.is_finite() && c.abs() <= MAX_COMPONENT) {
         Ok(v)
     } else {
-        Err(de::Error::custom(
-            "vector components must be finite numbers",
-        ))
+        Err(de::Error::custom(format!(
+            "{what}{v:?} is out of range (allowed: three finite numbers of magnitude <= {MAX_COMPONENT:e})"
+        )))
+    }
+}
+
+fn finite3<'de, D: Deserializer<'de>>(d: D) -> std::result::Result<Vec3, D::Error> {
+    finite3_named(d, "")
+}
+
+fn nonzero3_named<'de, D: Deserializer<'de>>(
+    d: D,
+    what: &str,
+) -> std::result::Result<Vec3, D::Error> {
+    let v = finite3_named(d, what)?;
+    let len = v.iter().map(|c| c * c).sum::<f64>().sqrt();
+    if len < MIN_DIRECTION {
+        Err(de::Error::custom(format!(
+            "{what}{v:?} is too short a direction (allowed: length >= {MIN_DIRECTION:e}, not the zero vector)"
+        )))
+    } else {
+        Ok(v)
     }
 }
 
 fn nonzero3<'de, D: Deserializer<'de>>(d: D) -> std::result::Result<Vec3, D::Error> {
-    let v = finite3(d)?;
-    if v.iter().all(|c| *c == 0.0) {
-        Err(de::Error::custom("a direction must not be the zero vector"))
-    } else {
-        Ok(v)
-    }
+    nonzero3_named(d, "")
+}
+
+fn direction<'de, D: Deserializer<'de>>(d: D) -> std::result::Result<Vec3, D::Error> {
+    nonzero3_named(d, "direction ")
+}
+
+fn normal<'de, D: Deserializer<'de>>(d: D) -> std::result::Result<Vec3, D::Error> {
+    nonzero3_named(d, "normal ")
+}
+
+fn position<'de, D: Deserializer<'de>>(d: D) -> std::result::Result<Vec3, D::Error> {
+    finite3_named(d, "position ")
+}
+
+fn center<'de, D: Deserializer<'de>>(d: D) -> std::result::Result<Vec3, D::Error> {
+    finite3_named(d, "center ")
+}
+
+fn point<'de, D: Deserializer<'de>>(d: D) -> std::result::Result<Vec3, D::Error> {
+    finite3_named(d, "point ")
+}
+
+fn intensity<'de, D: Deserializer<'de>>(d: D) -> std::result::Result<Vec3, D::Error> {
+    colour_named(d, "intensity")
+}
+
+fn radius<'de, D: Deserializer<'de>>(d: D) -> std::result::Result<f64, D::Error> {
+    positive_named(d, "radius ")
 }
 
 fn opt_nonzero3<'de, D: Deserializer<'de>>(d: D) -> std::result::Result<Option<Vec3>, D::Error> {
@@ -42,12 +97,21 @@ fn opt_nonzero3<'de, D: Deserializer<'de>>(d: D) -> std::result::Result<Option<V
 }
 
 fn colour<'de, D: Deserializer<'de>>(d: D) -> std::result::Result<Vec3, D::Error> {
+    colour_named(d, "colour")
+}
+
+fn colour_named<'de, D: Deserializer<'de>>(
+    d: D,
+    what: &str,
+) -> std::result::Result<Vec3, D::Error> {
     let v = <[f64; 3]>::deserialize(d)?;
-    if v.iter().all(|c| c.is_finite() && *c >= 0.0) {
+    if v.iter()
+        .all(|c| c.is_finite() && (0.0..=MAX_COMPONENT).contains(c))
+    {
         Ok(v)
     } else {
         Err(de::Error::custom(format!(
-            "colour {v:?} is out of range (allowed: three finite numbers >= 0)"
+            "{what} {v:?} is out of range (allowed: three numbers in 0..={MAX_COMPONENT:e})"
         )))
     }
 }
@@ -90,12 +154,20 @@ fn resolution<'de, D: Deserializer<'de>>(d: D) -> std::result::Result<u32, D::Er
 }
 
 fn positive<'de, D: Deserializer<'de>>(d: D) -> std::result::Result<f64, D::Error> {
+    positive_named(d, "")
+}
+
+fn positive_named<'de, D: Deserializer<'de>>(
+    d: D,
+    what: &str,
+) -> std::result::Result<f64, D::Error> {
     let v = f64::deserialize(d)?;
-    if v.is_finite() && v > 0.0 {
+    let (lo, hi) = SCALE_RANGE;
+    if (lo..=hi).contains(&v) {
         Ok(v)
     } else {
         Err(de::Error::custom(format!(
-            "{v} is out of range (allowed: a finite number > 0)"
+            "{what}{v} is out of range (allowed: {lo:e}..={hi:e})"
         )))
     }
 }
@@ -135,19 +207,19 @@ pub enum Light {
     /// Light arriving along `direction` (pointing from the light into the scene).
     Directional {
         /// The direction the light travels.
-        #[serde(deserialize_with = "nonzero3")]
+        #[serde(deserialize_with = "direction")]
         direction: Vec3,
         /// RGB intensity (irradiance at normal incidence), each >= 0.
-        #[serde(deserialize_with = "colour")]
+        #[serde(deserialize_with = "intensity")]
         intensity: Vec3,
     },
     /// An isotropic point light.
     Point {
         /// Where it is.
-        #[serde(deserialize_with = "finite3")]
+        #[serde(deserialize_with = "position")]
         position: Vec3,
         /// RGB intensity at distance 1, each >= 0.
-        #[serde(deserialize_with = "colour")]
+        #[serde(deserialize_with = "intensity")]
         intensity: Vec3,
     },
 }
@@ -218,10 +290,10 @@ pub enum Object {
     /// A sphere.
     Sphere {
         /// Its centre.
-        #[serde(deserialize_with = "finite3")]
+        #[serde(deserialize_with = "center")]
         center: Vec3,
         /// Its radius, > 0.
-        #[serde(deserialize_with = "positive")]
+        #[serde(deserialize_with = "radius")]
         radius: f64,
         /// A material name.
         material: String,
@@ -230,10 +302,10 @@ pub enum Object {
     /// normal points to).
     Plane {
         /// A point on it.
-        #[serde(deserialize_with = "finite3")]
+        #[serde(deserialize_with = "point")]
         point: Vec3,
         /// Its normal.
-        #[serde(deserialize_with = "nonzero3")]
+        #[serde(deserialize_with = "normal")]
         normal: Vec3,
         /// A material name.
         material: String,
@@ -350,8 +422,18 @@ impl Scene {
         base: &Path,
         override_config: Option<&Config>,
     ) -> Result<Scene> {
-        let file: SceneFile = serde_json::from_str(text)
-            .map_err(|e| Error::Invalid(format!("scene {origin}: {e}")))?;
+        // the error names the value's JSON path (e.g. lights[0].direction), line and column
+        let file: SceneFile =
+            serde_path_to_error::deserialize(&mut serde_json::Deserializer::from_str(text))
+                .map_err(|e| {
+                    let path = e.path().to_string();
+                    let inner = e.into_inner();
+                    if path == "." || path.is_empty() {
+                        Error::Invalid(format!("scene {origin}: {inner}"))
+                    } else {
+                        Error::Invalid(format!("scene {origin}: {path}: {inner}"))
+                    }
+                })?;
         let bad = |msg: String| Error::Invalid(format!("scene {origin}: {msg}"));
         let c = &file.camera;
         if c.position == c.target {
