@@ -68,6 +68,10 @@ pub struct FileSet {
     dir: PathBuf,
     lock: Option<Lock>,
     names: Vec<String>,
+    /// Subdirectories and top-level name suffixes the set owns: their files that the set does
+    /// not stage are removed by the commit (an earlier set's leftovers).
+    owned_dirs: Vec<String>,
+    owned_suffixes: Vec<String>,
 }
 
 /// The held directory lock; unlinks its file when dropped, then unlocks.
@@ -148,14 +152,27 @@ fn recover(dir: &Path, crash_after: Option<usize>) -> Result<()> {
     let text = super::read::read_text(&jpath, "commit journal", MAX_JOURNAL)?;
     let stage = dir.join(STAGE);
     let mut parents = vec![dir.to_path_buf()];
-    for (i, name) in text.lines().enumerate() {
+    for (i, line) in text.lines().enumerate() {
         if crash_after == Some(i) {
             std::process::abort();
         }
+        let (op, name) = line.split_at(line.len().min(1));
         check_name(name).map_err(|e| Error::Invalid(format!("{}: {e}", jpath.display())))?;
         let from = stage.join(name);
         let to = dir.join(name);
-        if std::fs::symlink_metadata(&from).is_ok() {
+        if op == "-" {
+            match std::fs::remove_file(&to) {
+                Ok(()) => {}
+                Err(e) if e.kind() == std::io::ErrorKind::NotFound => {}
+                Err(e) => return Err(Error::io(&to, e)),
+            }
+        } else if op != "+" {
+            return Err(Error::Invalid(format!(
+                "{}: line {}: not a commit journal",
+                jpath.display(),
+                i + 1
+            )));
+        } else if std::fs::symlink_metadata(&from).is_ok() {
             std::fs::rename(&from, &to).map_err(|e| Error::io(&to, e))?;
             if let Some(p) = to.parent() {
                 if !parents.iter().any(|q| q == p) {
@@ -229,7 +246,51 @@ impl FileSet {
             dir: dir.to_path_buf(),
             lock: Some(lock),
             names: vec![],
+            owned_dirs: vec![],
+            owned_suffixes: vec![],
         })
+    }
+
+    /// The set owns the subdirectory `sub`: its files that the set does not stage are removed
+    /// by the commit (e.g. a report's `configs/` of an earlier, larger family).
+    pub fn own_dir(&mut self, sub: &str) -> Result<()> {
+        check_name(sub)?;
+        self.owned_dirs.push(sub.to_string());
+        Ok(())
+    }
+
+    /// The set owns the top-level files whose names end with `suffix` (e.g. `.svg`): those it
+    /// does not stage are removed by the commit.
+    pub fn own_suffix(&mut self, suffix: &str) {
+        self.owned_suffixes.push(suffix.to_string());
+    }
+
+    /// The files of owned directories and suffixes that are not staged (to remove).
+    fn leftovers(&self) -> Vec<String> {
+        let mut out = vec![];
+        let files = |d: &Path| -> Vec<String> {
+            std::fs::read_dir(d)
+                .map(|rd| {
+                    rd.filter_map(|e| e.ok())
+                        .filter(|e| e.file_type().is_ok_and(|t| t.is_file()))
+                        .filter_map(|e| e.file_name().into_string().ok())
+                        .collect()
+                })
+                .unwrap_or_default()
+        };
+        for sub in &self.owned_dirs {
+            for f in files(&self.dir.join(sub)) {
+                out.push(format!("{sub}/{f}"));
+            }
+        }
+        for f in files(&self.dir) {
+            if self.owned_suffixes.iter().any(|s| f.ends_with(s.as_str())) {
+                out.push(f);
+            }
+        }
+        out.retain(|n| !self.names.contains(n) && check_name(n).is_ok());
+        out.sort();
+        out
     }
 
     /// The output directory.
@@ -314,7 +375,13 @@ impl FileSet {
         let staged_journal = dir.join(STAGE).join(JOURNAL);
         let mut text = String::new();
         for n in &self.names {
+            text.push('+');
             text.push_str(n);
+            text.push('\n');
+        }
+        for n in self.leftovers() {
+            text.push('-');
+            text.push_str(&n);
             text.push('\n');
         }
         let mut j = File::create(&staged_journal).map_err(|e| Error::io(&staged_journal, e))?;
@@ -412,7 +479,7 @@ mod tests {
         std::fs::create_dir(dir.join(STAGE)).unwrap();
         std::fs::write(dir.join(STAGE).join("b"), "new").unwrap();
         std::fs::write(dir.join("a"), "new").unwrap();
-        std::fs::write(dir.join(JOURNAL), "a\nb\n").unwrap();
+        std::fs::write(dir.join(JOURNAL), "+a\n+b\n").unwrap();
         settle(dir).unwrap();
         assert_eq!(names(dir), ["a", "b"]);
         assert_eq!(std::fs::read(dir.join("b")).unwrap(), b"new");
@@ -427,6 +494,30 @@ mod tests {
         FileSet::begin(dir).unwrap();
         assert_eq!(names(dir), ["a", "b"]);
         assert_eq!(std::fs::read(dir.join("a")).unwrap(), b"new");
+    }
+
+    #[test]
+    fn owned_leftovers_of_an_earlier_set_are_removed() {
+        let d = tempfile::tempdir().unwrap();
+        let dir = d.path();
+        std::fs::create_dir(dir.join("configs")).unwrap();
+        for f in [
+            "configs/a.json",
+            "configs/b.json",
+            "x.svg",
+            "y.svg",
+            "keep.txt",
+        ] {
+            std::fs::write(dir.join(f), "old").unwrap();
+        }
+        let mut s = FileSet::begin(dir).unwrap();
+        s.own_dir("configs").unwrap();
+        s.own_suffix(".svg");
+        s.add("configs/b.json", b"new").unwrap();
+        s.add("y.svg", b"new").unwrap();
+        s.commit().unwrap();
+        assert_eq!(names(dir), ["configs", "keep.txt", "y.svg"]);
+        assert_eq!(names(&dir.join("configs")), ["b.json"]);
     }
 
     #[test]

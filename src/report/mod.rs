@@ -403,8 +403,12 @@ pub fn write_atomic(path: &Path, contents: &str) -> std::io::Result<()> {
 }
 
 /// Stage `report.json`, `report.md`, the SVG plots and `configs/NAME.json` of every config
-/// that is not a preset into `set` (committed by the caller with the rest of its outputs).
+/// that is not a preset into `set` (committed by the caller with the rest of its outputs);
+/// the set owns `configs/` and the `*.svg` files (an earlier report's extras are removed).
 pub fn write(set: &mut FileSet, r: &Report) -> crate::Result<()> {
+    // an earlier report's configs and plots that this one lacks go
+    set.own_dir("configs")?;
+    set.own_suffix(".svg");
     set.add("report.json", r.to_json().as_bytes())?;
     set.add("report.md", r.to_markdown().as_bytes())?;
     for c in &r.configs {
