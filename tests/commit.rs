@@ -4,21 +4,13 @@
 //!
 //! Every case runs the binary; `GLINT_BIN=PATH` runs them against another build.
 
-use std::path::{Path, PathBuf};
+mod common;
+use common::{bin, root};
+use std::path::Path;
 use std::process::{Command, Output};
-
-fn bin() -> PathBuf {
-    std::env::var_os("GLINT_BIN")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| PathBuf::from(env!("CARGO_BIN_EXE_glint")))
-}
 
 fn glint(args: &[&str]) -> Output {
     Command::new(bin()).args(args).output().expect("run glint")
-}
-
-fn root() -> &'static Path {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
 }
 
 /// Every name under `dir` (recursively, relative), sorted, with each file's bytes.

@@ -10,19 +10,11 @@
 
 use glint::rng::SplitMix64;
 use std::collections::BTreeMap;
-use std::path::{Path, PathBuf};
+mod common;
+use common::{bin, root};
+use std::path::Path;
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
-
-fn bin() -> PathBuf {
-    std::env::var_os("GLINT_BIN")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| PathBuf::from(env!("CARGO_BIN_EXE_glint")))
-}
-
-fn root() -> &'static Path {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-}
 
 /// A set as seen by a reader: every file under `dir` but the commit protocol's own names,
 /// with its content made comparable (measured times removed from JSON and from the last

@@ -14,6 +14,8 @@ use glint::rng::SplitMix64;
 use proptest::prelude::*;
 use proptest::test_runner::{Config as PtConfig, TestRunner};
 use sha2::{Digest, Sha256};
+mod common;
+use common::{bin, root};
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 use std::sync::OnceLock;
@@ -21,16 +23,6 @@ use std::time::{Duration, Instant};
 
 /// A case running longer than this is a failure.
 const TIMEOUT: Duration = Duration::from_secs(30);
-
-fn bin() -> PathBuf {
-    std::env::var_os("GLINT_BIN")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| PathBuf::from(env!("CARGO_BIN_EXE_glint")))
-}
-
-fn root() -> &'static Path {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-}
 
 fn cases(default: u32) -> u32 {
     std::env::var("FUZZ_CASES")
@@ -223,29 +215,27 @@ fn mutate_bytes(b: &mut Vec<u8>, r: &mut SplitMix64) {
         3 => b[i] = b"0123456789abcdefx-,\"\n"[r.below(21) as usize],
         4 => {
             // duplicate the line containing i
-            let s = b[..i]
-                .iter()
-                .rposition(|&c| c == b'\n')
-                .map_or(0, |p| p + 1);
-            let e = b[i..]
-                .iter()
-                .position(|&c| c == b'\n')
-                .map_or(b.len(), |p| i + p + 1);
-            let line = b[s..e].to_vec();
-            b.splice(s..s, line);
+            let r = line_at(b, i);
+            let line = b[r.clone()].to_vec();
+            b.splice(r.start..r.start, line);
         }
         _ => {
-            let s = b[..i]
-                .iter()
-                .rposition(|&c| c == b'\n')
-                .map_or(0, |p| p + 1);
-            let e = b[i..]
-                .iter()
-                .position(|&c| c == b'\n')
-                .map_or(b.len(), |p| i + p + 1);
-            b.drain(s..e);
+            b.drain(line_at(b, i));
         }
     }
+}
+
+/// The byte range of the line (with its newline) that holds byte `i`.
+fn line_at(b: &[u8], i: usize) -> std::ops::Range<usize> {
+    let s = b[..i]
+        .iter()
+        .rposition(|&c| c == b'\n')
+        .map_or(0, |p| p + 1);
+    let e = b[i..]
+        .iter()
+        .position(|&c| c == b'\n')
+        .map_or(b.len(), |p| i + p + 1);
+    s..e
 }
 
 fn sha(b: &[u8]) -> String {

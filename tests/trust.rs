@@ -5,14 +5,10 @@
 //! release fails them).
 
 use sha2::{Digest, Sha256};
+mod common;
+use common::{bin, root};
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
-
-fn bin() -> PathBuf {
-    std::env::var_os("GLINT_BIN")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| PathBuf::from(env!("CARGO_BIN_EXE_glint")))
-}
 
 fn glint(args: &[&str]) -> Output {
     Command::new(bin()).args(args).output().expect("run glint")
@@ -519,10 +515,7 @@ fn inputs_are_bounded_before_allocation() {
 #[test]
 fn scene_values_that_could_overflow_are_refused_with_their_path() {
     let t = tempfile::tempdir().unwrap();
-    let text = std::fs::read_to_string(
-        Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/scenes/four.json"),
-    )
-    .unwrap();
+    let text = std::fs::read_to_string(root().join("examples/scenes/four.json")).unwrap();
     let base: serde_json::Value = serde_json::from_str(&text).unwrap();
     type Edit = fn(&mut serde_json::Value);
     let cases: Vec<(Edit, &str)> = vec![

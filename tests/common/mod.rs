@@ -5,7 +5,21 @@ use glint::datapath::{CoefMulSpec, CoefSource, Config, InputSpec, NlSpec, StageS
 use glint::format::{Overflow, Round};
 use glint::reference::Model;
 use proptest::prelude::*;
+use std::path::{Path, PathBuf};
 use std::process::Command;
+
+/// The binary under test: `GLINT_BIN` when set (to run a test against another build, e.g. to
+/// show that an old one fails it), else this crate's.
+pub fn bin() -> PathBuf {
+    std::env::var_os("GLINT_BIN")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| PathBuf::from(env!("CARGO_BIN_EXE_glint")))
+}
+
+/// The repository's root.
+pub fn root() -> &'static Path {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+}
 
 /// Run the `glint` binary: (exit status, stdout, stderr).
 pub fn glint(args: &[&str]) -> (i32, String, String) {
