@@ -42,13 +42,16 @@ fn refused_unchanged(o: &Output, dir: &Path, before: &[(String, Option<Vec<u8>>)
     let err = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(2), "{case}: {err}");
     assert_eq!(err.trim_end().lines().count(), 1, "{case}: {err}");
-    assert!(err.contains("is a directory"), "{case}: {err}");
     let after = tree(dir);
     assert!(
         after == before,
         "{case}: the output directory changed: {:?} -> {:?}",
         before.iter().map(|t| &t.0).collect::<Vec<_>>(),
         after.iter().map(|t| &t.0).collect::<Vec<_>>()
+    );
+    assert!(
+        err.to_lowercase().contains("is a directory"),
+        "{case}: {err}"
     );
 }
 
