@@ -403,6 +403,16 @@ fn merge_refuses_malformed_states() {
             "do not hold",
         ),
         (
+            "argmax at an n outside the sweep",
+            |s| s["configs"][0]["acc"]["lobe_cs16"]["argmax"]["n"] = 1.into(),
+            "is no input of the sweep",
+        ),
+        (
+            "argmax beyond the last code",
+            |s| s["configs"][0]["acc"]["out_cs16"]["argmax"]["x"] = (1u64 << 40).into(),
+            "is no input of the sweep",
+        ),
+        (
             "n range inverted",
             |s| {
                 s["spec"]["n_lo"] = 500.into();

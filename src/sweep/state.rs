@@ -256,6 +256,20 @@ impl State {
                 if s.max_lsb < 0.0 {
                     return bad(format!("config {name}: {what} max_lsb {}", s.max_lsb));
                 }
+                // the maximum's place is replayed by the report: it must be an input
+                if let Some(m) = &s.argmax {
+                    let nl_ok = match (m.nl, ctx.nl_one) {
+                        (None, None) => true,
+                        (Some(v), Some(one)) => v <= one,
+                        _ => false,
+                    };
+                    if m.x > ctx.one || !sp.has_n(m.n as u32) || !nl_ok {
+                        return bad(format!(
+                            "config {name}: {what} argmax (x {}, n {}, nl {:?}) is no input of the sweep (x <= {}, n in {}..={})",
+                            m.x, m.n, m.nl, ctx.one, sp.n_lo, sp.n_hi
+                        ));
+                    }
+                }
             }
             if a.lobe_decreases > a.pairs || a.out_decreases > a.pairs {
                 return bad(format!(
