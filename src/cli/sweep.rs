@@ -4,6 +4,7 @@
 use super::flag;
 use clap::Args;
 use glint::datapath::{N_MAX, N_MIN};
+use glint::io::commit::FileSet;
 use glint::progress::Progress;
 use glint::sweep::{self, Mode, Shard, Spec, State};
 use glint::{Error, Result};
@@ -23,7 +24,8 @@ pub struct SweepArgs {
     /// Every input code × every n, whatever the size.
     #[arg(long, conflicts_with_all = ["samples", "seed"])]
     exhaustive: bool,
-    /// Stratified sampling with about this many samples per config (plus the hard cases).
+    /// Stratified sampling with about this many samples per config (plus the hard cases);
+    /// 1..=2^40 (1099511627776).
     #[arg(long)]
     samples: Option<u64>,
     /// Seed of the sampling.
@@ -56,7 +58,7 @@ pub struct SweepArgs {
 /// The directory of the `glint hw` logs inside an output directory.
 pub const HW_LOGS: &str = "hw-logs";
 
-/// Write a state, its report and plots into `dir`, with the hardware figures `hw` beside the
+/// Write a state, its report and plots into `dir` as one [`FileSet`], with the hardware figures `hw` beside the
 /// error (`None`: skipped).
 pub fn write_outputs(
     dir: &Path,
@@ -67,9 +69,11 @@ pub fn write_outputs(
     let mut report = glint::report::build(state, true)?;
     glint::report::finish_hw(&mut report, hw);
     report.elapsed_s = elapsed;
-    glint::report::write(dir, &report).map_err(|e| Error::io(dir, e))?;
+    let mut set = FileSet::begin(dir)?;
+    glint::report::write(&mut set, &report)?;
     let json = serde_json::to_string(state).expect("serializable");
-    glint::report::write_atomic(&dir.join(STATE_FILE), &json).map_err(|e| Error::io(dir, e))
+    set.add(STATE_FILE, json.as_bytes())?;
+    set.commit()
 }
 
 pub fn run(a: SweepArgs) -> Result<i32> {
@@ -85,8 +89,11 @@ pub fn run(a: SweepArgs) -> Result<i32> {
         Some(Mode::Exhaustive)
     } else if a.samples.is_some() || a.seed.is_some() {
         let samples = a.samples.unwrap_or(sweep::DEFAULT_SAMPLES);
-        if samples == 0 {
-            return Err(Error::Input("--samples must be at least 1".into()));
+        if !(1..=sweep::MAX_SAMPLES).contains(&samples) {
+            return Err(Error::Input(format!(
+                "--samples {samples}: out of range (allowed: 1..={} = 2^40)",
+                sweep::MAX_SAMPLES
+            )));
         }
         Some(Mode::Sampled {
             samples,

@@ -22,6 +22,7 @@ pub use cost::{
 
 use crate::datapath::{albedo_of_sum, CoefSource, Config, Pipeline, N_MIN};
 use crate::format::Round;
+use crate::io::commit::FileSet;
 use crate::kernel::Kernel;
 use crate::reference::Model;
 use crate::sweep::{Mode, State, Stats};
@@ -567,32 +568,30 @@ impl Report {
     }
 }
 
-/// Write `contents` to `path` atomically (a temporary name in the same directory, then rename).
+/// Write `contents` to `path` atomically (a one-file [`FileSet`]).
 pub fn write_atomic(path: &Path, contents: &str) -> std::io::Result<()> {
-    let mut tmp = path.as_os_str().to_owned();
-    tmp.push(".tmp");
-    std::fs::write(&tmp, contents)?;
-    std::fs::rename(&tmp, path)
+    crate::io::commit::write_one(path, contents.as_bytes()).map_err(std::io::Error::other)
 }
 
-/// Write `report.json`, `report.md`, the SVG plots, `report.html` (all of them on one page)
-/// and `configs/NAME.json` of every config that is not a preset into `dir` (created if
-/// missing).
-pub fn write(dir: &Path, r: &Report) -> std::io::Result<()> {
-    std::fs::create_dir_all(dir)?;
-    write_atomic(&dir.join("report.json"), &r.to_json())?;
-    write_atomic(&dir.join("report.md"), &r.to_markdown())?;
+/// Stage `report.json`, `report.md`, the SVG plots, `report.html` (all of them on one page) and `configs/NAME.json` of every config
+/// that is not a preset into `set` (committed by the caller with the rest of its outputs);
+/// the set owns `configs/` and the `*.svg` files (an earlier report's extras are removed).
+pub fn write(set: &mut FileSet, r: &Report) -> crate::Result<()> {
+    // an earlier report's configs and plots that this one lacks go
+    set.own_dir("configs")?;
+    set.own_suffix(".svg");
+    set.add("report.json", r.to_json().as_bytes())?;
+    set.add("report.md", r.to_markdown().as_bytes())?;
     for c in &r.configs {
         let arg = config_arg(&c.config);
         if arg != c.name {
-            std::fs::create_dir_all(dir.join("configs"))?;
             let json = serde_json::to_string_pretty(&c.config).expect("serializable");
-            write_atomic(&dir.join(arg), &json)?;
+            set.add(&arg, json.as_bytes())?;
         }
     }
     let plots = svg::plots(r);
     for p in &plots {
-        write_atomic(&dir.join(&p.file), &p.svg)?;
+        set.add(&p.file, p.svg.as_bytes())?;
     }
-    write_atomic(&dir.join("report.html"), &html::page(r, &plots))
+    set.add("report.html", html::page(r, &plots).as_bytes())
 }

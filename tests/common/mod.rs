@@ -5,12 +5,34 @@ use glint::datapath::{CoefMulSpec, CoefSource, Config, InputSpec, NlSpec, StageS
 use glint::format::{Overflow, Round};
 use glint::reference::Model;
 use proptest::prelude::*;
+use std::path::{Path, PathBuf};
 use std::process::Command;
+
+/// The binary under test: `GLINT_BIN` when set (to run a test against another build, e.g. to
+/// show that an old one fails it), else this crate's.
+pub fn bin() -> PathBuf {
+    std::env::var_os("GLINT_BIN")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| PathBuf::from(env!("CARGO_BIN_EXE_glint")))
+}
+
+/// A command running the binary under test ([`bin`]) with `GLINT_NO_HW` set, so a `sweep`,
+/// `merge` or `report` does not synthesize.
+pub fn cmd() -> Command {
+    let mut c = Command::new(bin());
+    c.env("GLINT_NO_HW", "1");
+    c
+}
+
+/// The repository's root.
+pub fn root() -> &'static Path {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+}
 
 /// Run the `glint` binary: (exit status, stdout, stderr). `GLINT_NO_HW` is set, so a
 /// `sweep`, `merge` or `report` does not synthesize (the hardware tests run `glint` without it).
 pub fn glint(args: &[&str]) -> (i32, String, String) {
-    let o = Command::new(env!("CARGO_BIN_EXE_glint"))
+    let o = Command::new(bin())
         .args(args)
         .env("GLINT_NO_HW", "1")
         .output()
