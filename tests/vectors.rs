@@ -44,7 +44,12 @@ fn gen(config: &str, extra: &[&str], out: &Path) -> serde_json::Value {
         .to_str()
         .unwrap()
         .trim_end_matches(".config");
-    let m = std::fs::read_to_string(out.join(format!("{name}.json"))).unwrap();
+    // each format's set has its own manifest: NAME.json (hex), NAME.csv.json, NAME.jsonl.json
+    let ext = match extra.iter().position(|a| *a == "--format") {
+        Some(k) if extra[k + 1] != "readmemh" => format!(".{}", extra[k + 1]),
+        _ => String::new(),
+    };
+    let m = std::fs::read_to_string(out.join(format!("{name}{ext}.json"))).unwrap();
     serde_json::from_str(&m).unwrap()
 }
 
@@ -323,7 +328,11 @@ fn verify_finds_one_flipped_bit_in_a_million_vectors() {
     assert_eq!(code, 1, "{so}");
     let listed: Vec<&str> = so.lines().filter(|l| l.contains(" => ")).collect();
     assert_eq!(listed.len(), 1, "{so}");
-    assert!(listed[0].starts_with("765432: x=0x"), "{}", listed[0]);
+    assert!(
+        listed[0].starts_with("vector 765432: x=0x"),
+        "{}",
+        listed[0]
+    );
     assert!(listed[0].contains(" expected out=0x"), "{}", listed[0]);
     assert!(so.contains("1 mismatches"), "{so}");
 }
@@ -345,13 +354,13 @@ fn verify_subsets_truncation_and_many_mismatches() {
     bad[9] = flip(&bad[9], 0);
     let (code, so, _) = verify(&golden, &bad, t.path(), &["--fields", "out"]);
     assert_eq!(code, 1);
-    assert!(so.lines().any(|l| l.starts_with("10: x=")), "{so}");
+    assert!(so.lines().any(|l| l.starts_with("vector 10: x=")), "{so}");
     // an X from the DUT is a mismatch
     let mut x = out.clone();
     x[20] = "xxxxx".into();
     let (code, so, _) = verify(&golden, &x, t.path(), &[]);
     assert_eq!(code, 1);
-    assert!(so.contains("21: ") && so.contains("out=X"), "{so}");
+    assert!(so.contains("vector 21: ") && so.contains("out=X"), "{so}");
     // truncated
     let (code, _, se) = verify(&golden, &lines[..4999], t.path(), &[]);
     assert_eq!(code, 2);

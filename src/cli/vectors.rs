@@ -3,8 +3,8 @@
 use clap::Args;
 
 use glint::datapath::Config;
-use glint::vectors::{write_set, Spec, VecFormat};
-use glint::Result;
+use glint::vectors::{manifest_file, stream_set, write_set, Spec, VecFormat};
+use glint::{Error, Result};
 use std::path::PathBuf;
 
 #[derive(Args)]
@@ -29,12 +29,36 @@ pub struct VectorsArgs {
     /// Add every stage's output (tap_sub … tap_coef) as a field above x.
     #[arg(long)]
     taps: bool,
-    /// readmemh (NAME.hex), csv or jsonl.
+    /// readmemh (NAME.hex, manifest NAME.json), csv (NAME.csv, NAME.csv.json) or jsonl
+    /// (NAME.jsonl, NAME.jsonl.json).
     #[arg(long, default_value = "readmemh")]
     format: String,
-    /// Output directory (created if missing).
-    #[arg(long)]
+    /// Output directory (created if missing); `-`: the data to standard output and the
+    /// manifest to --manifest.
+    #[arg(long, allow_hyphen_values = true)]
     out: PathBuf,
+    /// With --out -: where the manifest goes (its data.file is `-`).
+    #[arg(long, value_name = "FILE")]
+    manifest: Option<PathBuf>,
+}
+
+/// Standard output for the data of a streamed set: a closed pipe ends glint quietly, any
+/// other write error is one line and exit 2 (see the module docs of `cli`).
+struct Stdout;
+
+impl std::io::Write for Stdout {
+    fn write(&mut self, b: &[u8]) -> std::io::Result<usize> {
+        if let Err(e) = std::io::stdout().lock().write_all(b) {
+            super::stdout_failed(e)
+        }
+        Ok(b.len())
+    }
+    fn flush(&mut self) -> std::io::Result<()> {
+        if let Err(e) = std::io::stdout().lock().flush() {
+            super::stdout_failed(e)
+        }
+        Ok(())
+    }
 }
 
 pub fn run(a: VectorsArgs) -> Result<i32> {
@@ -46,19 +70,46 @@ pub fn run(a: VectorsArgs) -> Result<i32> {
         taps: a.taps,
         format: a.format.parse::<VecFormat>()?,
     };
-    let m = write_set(&cfg, &spec, &a.out)?;
+    let streamed = a.out.as_os_str() == "-";
+    let m = match (&a.manifest, streamed) {
+        (Some(mp), true) => stream_set(&cfg, &spec, &mut Stdout, mp)?,
+        (None, true) => {
+            return Err(Error::Invalid(
+                "--out - writes the vectors to standard output and needs --manifest FILE for the manifest".into(),
+            ))
+        }
+        (Some(_), false) => {
+            return Err(Error::Invalid(
+                "--manifest is only for --out - (a set in a directory has its manifest beside its data)".into(),
+            ))
+        }
+        (None, false) => write_set(&cfg, &spec, &a.out)?,
+    };
     let classes: Vec<String> = m
         .coverage
         .iter()
         .map(|c| format!("{} {}", c.class, c.count))
         .collect();
+    if let (true, Some(mp)) = (streamed, &a.manifest) {
+        errln!(
+            "wrote {} vectors ({} bits, sha256 {}) to standard output and the manifest {}",
+            m.count,
+            m.width,
+            m.data.sha256,
+            mp.display()
+        );
+        errln!("coverage: {}", classes.join(", "));
+        return Ok(0);
+    }
     outln!(
-        "wrote {} ({} vectors, {} bits, sha256 {}) and {}.json",
+        "wrote {} ({} vectors, {} bits, sha256 {}) and {}",
         a.out.join(&m.data.file).display(),
         m.count,
         m.width,
         m.data.sha256,
-        a.out.join(&m.config.name).display()
+        a.out
+            .join(manifest_file(&m.config.name, m.format))
+            .display()
     );
     outln!("coverage: {}", classes.join(", "));
     Ok(0)

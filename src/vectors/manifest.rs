@@ -112,7 +112,8 @@ pub struct Manifest {
     pub config: Config,
     /// The text format of the data file.
     pub format: VecFormat,
-    /// The data file (in the manifest's directory) and its SHA-256.
+    /// The data file (in the manifest's directory; `-` for a set written to standard output,
+    /// whose data `glint verify` regenerates from the config) and its SHA-256.
     pub data: FileRef,
     /// Number of vectors (lines; the csv header is not counted).
     pub count: u64,
@@ -227,9 +228,9 @@ impl Manifest {
             ));
         }
         let data = format!("{name}.{}", self.format.extension());
-        if self.data.file != data {
+        if self.data.file != data && self.data.file != "-" {
             return Err(format!(
-                "data.file is '{}', the set's data file is '{data}' (a plain name in the manifest's directory)",
+                "data.file is '{}', the set's data file is '{data}' (a plain name in the manifest's directory), or '-' for a streamed set",
                 self.data.file
             ));
         }
@@ -367,6 +368,22 @@ pub fn sha256_hex(bytes: &[u8]) -> String {
     let mut h = Sha256::new();
     h.update(bytes);
     sha_hex(h)
+}
+
+/// The file name of the manifest of set `name` in `format`: `NAME.json` for readmemh (the
+/// reference testbenches' default), `NAME.csv.json` and `NAME.jsonl.json` for the others, so
+/// that sets of every format coexist in one directory.
+///
+/// ```
+/// use glint::vectors::{manifest_file, VecFormat};
+/// assert_eq!(manifest_file("q8", VecFormat::Readmemh), "q8.json");
+/// assert_eq!(manifest_file("q8", VecFormat::Jsonl), "q8.jsonl.json");
+/// ```
+pub fn manifest_file(name: &str, format: VecFormat) -> String {
+    match format {
+        VecFormat::Readmemh => format!("{name}.json"),
+        f => format!("{name}.{}.json", f.extension()),
+    }
 }
 
 /// The `tb_cs16` parameters of a pipeline and a layout (see `hdl_ref/README.md`).

@@ -1,8 +1,9 @@
 //! Golden test vectors: generation (`glint vectors`), the manifest, verification of a DUT's
 //! results (`glint verify`) and the regression check of committed sets (`glint check`).
 //!
-//! A set is `NAME.hex` (or `.csv`/`.jsonl`) plus the manifest `NAME.json` (and, for a table
-//! coefficient, the ROM `NAME.coef.hex`). Its content is a pure function of the manifest's
+//! A set is `NAME.hex` plus the manifest `NAME.json`, or `NAME.csv` / `NAME.jsonl` plus
+//! `NAME.csv.json` / `NAME.jsonl.json` (and, for a table coefficient, the ROM
+//! `NAME.coef.hex`). Its content is a pure function of the manifest's
 //! config, count, seed, format and flags: the hard cases of the pipeline first, then seeded
 //! random inputs, 7 in 8 of them drawn from the lit part of the lobe (d = 1 − x < 16/n; 6 in
 //! 8 concentrated towards the peak so that most lobes are not rounded to 0), or
@@ -38,13 +39,18 @@ mod gen;
 pub mod hex;
 mod layout;
 mod manifest;
+mod read;
+mod stream;
 mod verify;
 
 pub use check::{check_dir, check_set, CheckReport};
 pub use gen::MAX_EXHAUSTIVE;
 pub use layout::{Field, FieldKind, Layout, VecFormat};
-pub use manifest::{rtl_params, sha256_hex, Coverage, CoverageClass, FileRef, Manifest, Rtl};
-pub use verify::{verify, DutFields, VerifyReport};
+pub use manifest::{
+    manifest_file, rtl_params, sha256_hex, Coverage, CoverageClass, FileRef, Manifest, Rtl,
+};
+pub use stream::stream_set;
+pub use verify::{verify, verify_from, DutFields, FieldReport, VerifyOptions, VerifyReport};
 
 use crate::datapath::{CoefForm, Config, Pipeline, StageKind};
 use crate::error::{Error, Result};
@@ -414,8 +420,9 @@ pub fn write_set(config: &Config, spec: &Spec, dir: &Path) -> Result<Manifest> {
             staged.tmp.push((t.clone(), dir.join(&r.file)));
             std::fs::write(&t, rom).map_err(|e| Error::io(&t, e))?;
         }
-        let mpath = dir.join(format!("{name}.json"));
-        let t = Staged::tmp_path(dir, &format!("{name}.json"));
+        let mname = manifest_file(&name, spec.format);
+        let mpath = dir.join(&mname);
+        let t = Staged::tmp_path(dir, &mname);
         staged.tmp.push((t.clone(), mpath));
         let text = serde_json::to_string_pretty(&m).expect("manifest serializes") + "\n";
         std::fs::write(&t, text).map_err(|e| Error::io(&t, e))?;
