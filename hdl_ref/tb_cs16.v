@@ -257,7 +257,7 @@ module tb_cs16;
                     f_x(mem[i]) > (1 << F_IN) || f_n(mem[i]) < 16 || f_n(mem[i]) > 1024 ||
                     f_nl(mem[i]) > (1 << F_NLIN)) begin
                     if (bad < 10)
-                        $display("ERROR: vector %0d not loaded or illegal: %h%0s", i, mem[i],
+                        $display("ERROR: vector %0d not loaded or illegal: %h%0s", i + 1, mem[i],
                                  (mem[i] === POISON) ? " (poison: file too short?)" : "");
                     bad = bad + 1;
                 end
@@ -311,12 +311,12 @@ module tb_cs16;
                     failed = failed + 1;
                     if (failed <= 10)
                         $display("MISMATCH: vector %0d came out %0d cycles after its input, LATENCY is %0d",
-                                 received, tcyc - sent_at[received] - 1, LATENCY);
+                                 received + 1, tcyc - sent_at[received] - 1, LATENCY);
                 end else if ((^e_lobe) === 1'bx || (^e_out) === 1'bx || lobe !== e_lobe || out !== e_out) begin
                     failed = failed + 1;
                     if (failed <= 10)
-                        $display("MISMATCH: vector %0d x=%h n=%0d nl=%h: lobe=%h exp %h, out=%h exp %h",
-                                 received, f_x(mem[received]), f_n(mem[received]),
+                        $display("MISMATCH: vector %0d: x=%h n=%0d nl=%h => lobe=%h expected %h, out=%h expected %h",
+                                 received + 1, f_x(mem[received]), f_n(mem[received]),
                                  f_nl(mem[received]), lobe, e_lobe, out, e_out);
                 end else begin
                     passed = passed + 1;

@@ -289,4 +289,35 @@ fn empty_short_and_x_filled_vector_files_fail_the_testbench() {
             );
         }
     }
+    // Icarus names the X vector by its number from 1 (line 1501 of the file)
+    let (_, _, _, text) = run_tb("run_iverilog.sh", &xfill, 3000, &p, 1);
+    assert!(
+        text.contains("ERROR: vector 1501 not loaded"),
+        "{}",
+        tail(&text)
+    );
+    // one changed digit of `out` on line 1234: the testbench and glint verify both name
+    // vector 1234
+    let mut fl: Vec<String> = lines.iter().map(|s| s.to_string()).collect();
+    let last = fl[1233].pop().unwrap();
+    fl[1233].push(if last == '0' { '1' } else { '0' });
+    let flipped = tmp.path().join("flip.hex");
+    std::fs::write(&flipped, fl.join("\n") + "\n").unwrap();
+    let (ok, passed, failed, text) = run_tb("run_iverilog.sh", &flipped, 3000, &p, 1);
+    assert!(!ok && (passed, failed) == (2999, 1), "{}", tail(&text));
+    assert!(
+        text.contains("MISMATCH: vector 1234: x="),
+        "{}",
+        tail(&text)
+    );
+    let o = Command::new(env!("CARGO_BIN_EXE_glint"))
+        .args(["verify", "--golden"])
+        .arg(dir.join("q12.json"))
+        .arg("--dut")
+        .arg(&flipped)
+        .output()
+        .unwrap();
+    let so = String::from_utf8_lossy(&o.stdout);
+    assert_eq!(o.status.code(), Some(1), "{so}");
+    assert!(so.lines().any(|l| l.starts_with("vector 1234: x=")), "{so}");
 }

@@ -263,11 +263,11 @@ fn has_line(r: &Run, prefix: &str) -> bool {
 }
 
 /// A wrong DUT must fail: asserts a failing exit status, a summary with failures and at
-/// least one listed mismatch.
+/// least one listed mismatch (`vector V` from tb_cs16, `line L` from the operand testbenches).
 fn must_fail(what: &str, r: &Run) -> u64 {
     let failed = r.summary.map_or(0, |s| s.1);
     assert!(
-        r.code != 0 && failed > 0 && has_line(r, "line "),
+        r.code != 0 && failed > 0 && (has_line(r, "vector ") || has_line(r, "line ")),
         "{what} should fail with listed mismatches:\n{}",
         r.tail()
     );
@@ -333,7 +333,8 @@ fn damaged_vector_files_fail_with_their_line_numbers() {
         std::fs::write(&p, text).unwrap();
         format!("VECTORS={}", p.display())
     };
-    // the last digit of line 1234 (part of `out`) changed: exactly that vector fails
+    // the last digit of line 1234 (part of `out`) changed: exactly that vector fails, numbered
+    // from 1 like glint verify numbers it
     let mut flipped: Vec<String> = lines.iter().map(|s| s.to_string()).collect();
     let l = &mut flipped[1233];
     let last = l.pop().unwrap();
@@ -341,15 +342,16 @@ fn damaged_vector_files_fail_with_their_line_numbers() {
     let f = write("flip.hex", flipped.join("\n") + "\n");
     let r = run_ghdl(&m, &["16000", &f]);
     assert_eq!(r.summary, Some((15999, 1)), "{}", r.tail());
-    assert!(r.code != 0 && has_line(&r, "line 1234: "), "{}", r.tail());
-    // a comment line and a blank line in front move it to line 1236 (lines count from 1)
+    assert!(r.code != 0 && has_line(&r, "vector 1234: "), "{}", r.tail());
+    // a comment line and a blank line in front move it to line 1236 (lines count from 1); it
+    // is still vector 1234
     let f = write(
         "comment.hex",
         "// golden set\n\n".to_string() + &flipped.join("\n") + "\n",
     );
     let r = run_ghdl(&m, &["16000", &f]);
     assert_eq!(r.summary, Some((15999, 1)), "{}", r.tail());
-    assert!(has_line(&r, "line 1236: "), "{}", r.tail());
+    assert!(has_line(&r, "vector 1234 (line 1236): "), "{}", r.tail());
     // an x digit, a short file, an empty file, a missing file
     let mut xl: Vec<String> = lines.iter().map(|s| s.to_string()).collect();
     xl[1499] = "x".repeat(xl[1499].len());

@@ -120,6 +120,7 @@ begin
         constant QSIZE  : positive := 64;          -- more than any latency in flight
 
         type entry_t is record
+            vec_no  : natural;                     -- vectors counted from 1 in file order
             line_no : natural;
             cycle   : natural;
             x       : std_logic_vector(F_IN downto 0);
@@ -137,6 +138,7 @@ begin
         variable inflight : natural := 0;
         variable e        : entry_t;
         variable line_no  : natural := 0;
+        variable vec_no   : natural := 0;
         variable sent     : natural := 0;
         variable passed   : natural := 0;
         variable mism     : natural := 0;          -- wrong or late answers
@@ -182,6 +184,8 @@ begin
             elsif not ok then
                 return;                                              -- end of the file
             end if;
+            vec_no    := vec_no + 1;
+            e.vec_no  := vec_no;
             e.line_no := line_no;
             e.x       := vec(X_LSB + XW - 1 downto X_LSB);
             e.n       := vec(N_LSB + 10 downto N_LSB);
@@ -240,8 +244,12 @@ begin
             end if;
             mism := mism + 1;
             if mism <= SHOW then
-                write(o, "line " & integer'image(e.line_no) & ": x=" & hex(e.x) &
-                         " n=" & dec(e.n));
+                -- numbered like glint verify: the vector from 1, its line when another
+                write(o, "vector " & integer'image(e.vec_no));
+                if e.line_no /= e.vec_no then
+                    write(o, " (line " & integer'image(e.line_no) & ")");
+                end if;
+                write(o, ": x=" & hex(e.x) & " n=" & dec(e.n));
                 if NLW > 0 then
                     write(o, " nl=" & hex(e.nl));
                 end if;
