@@ -536,3 +536,266 @@ for c in cases:
         ["1 0", "field out PASS "]
     );
 }
+
+/// Whether `tool` runs; without it the test is skipped (a failure when `CI` is set).
+fn have(tool: &str) -> bool {
+    let ok = Command::new(tool)
+        .arg("--version")
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .status()
+        .is_ok();
+    if !ok {
+        assert!(
+            std::env::var_os("CI").is_none(),
+            "{tool} is missing and CI is set"
+        );
+        eprintln!("skipped: {tool} is not installed");
+    }
+    ok
+}
+
+/// The parameter names a module or entity declares, read from the RTL source.
+fn declared(src: &str, pattern: &str) -> Vec<String> {
+    src.lines()
+        .filter_map(|l| {
+            let l = l.trim();
+            let rest = l.strip_prefix(pattern)?;
+            let name: String = rest
+                .trim_start()
+                .trim_start_matches("integer ")
+                .trim_start_matches("[127:0] ")
+                .trim_start()
+                .chars()
+                .take_while(|c| c.is_ascii_alphanumeric() || *c == '_')
+                .collect();
+            (!name.is_empty()).then_some(name)
+        })
+        .collect()
+}
+
+#[test]
+fn parameter_files_drive_the_reference_rtl() {
+    let t = tempfile::tempdir().unwrap();
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let hdl = root.join("hdl_ref");
+    let s = t.path().join("s");
+    let mixed = root.join("vectors/mixed.config.json");
+    let o = glint(&[
+        "vectors",
+        "--config",
+        p(&mixed),
+        "--count",
+        "3000",
+        "--params",
+        "--out",
+        p(&s),
+    ]);
+    assert!(o.status.success(), "{:?}", text(&o));
+    let m: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(s.join("mixed.json")).unwrap()).unwrap();
+    let rtl = &m["rtl"];
+    // rtl.dut: exactly parameters that cs16_pipeline declares (Verilog and VHDL), integers
+    // but the ROM's path; rtl.tb: the layout
+    let vdecl = declared(
+        &std::fs::read_to_string(hdl.join("cs16_pipeline.v")).unwrap(),
+        "parameter",
+    );
+    let hdecl: Vec<String> = std::fs::read_to_string(hdl.join("vhdl/cs16_pipeline.vhd"))
+        .unwrap()
+        .lines()
+        .filter_map(|l| l.trim().split_once(':').map(|(n, _)| n.trim().to_string()))
+        .collect();
+    let dut = rtl["dut"].as_object().unwrap();
+    assert!(dut.len() >= 20, "{dut:?}");
+    for (k, v) in dut {
+        assert!(
+            vdecl.contains(k) && hdecl.contains(k),
+            "{k} is not a cs16_pipeline parameter"
+        );
+        assert_eq!(v.is_u64(), k != "COEF_ROM", "{k} = {v}");
+        assert_eq!(
+            rtl["params"][k].as_str().unwrap(),
+            v.as_str().map_or(v.to_string(), String::from)
+        );
+    }
+    assert_eq!(dut["COEF_ROM"], "mixed.coef.hex");
+    assert!(rtl["coef_rom_note"]
+        .as_str()
+        .unwrap()
+        .contains("relative to the manifest's directory"));
+    let fields = m["fields"].as_array().unwrap();
+    for f in fields {
+        let key = f["name"].as_str().unwrap().to_uppercase();
+        assert_eq!(rtl["tb"][format!("{key}_LSB")], f["lsb"], "{key}");
+        assert_eq!(rtl["tb"][format!("{key}_W")], f["width"], "{key}");
+    }
+    assert_eq!(rtl["tb"]["VEC_W"], m["width"]);
+
+    // the Python module for cocotb holds the same values
+    let py = format!(
+        "import json, runpy; d = runpy.run_path('{}'); print(json.dumps([d['DUT'], d['TB_PARAMETERS'], d['LAYOUT'], d['LATENCY'], d['PARAMETERS']]))",
+        s.join("mixed.params.py").display()
+    );
+    let o = Command::new("python3")
+        .arg("-c")
+        .arg(&py)
+        .output()
+        .expect("python3");
+    assert!(o.status.success(), "{:?}", text(&o));
+    let got: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(got[0], rtl["dut"]);
+    assert_eq!(got[2], rtl["tb"]);
+    assert_eq!(got[3], rtl["latency"]);
+    // PARAMETERS: what cocotb's runner passes as -Ptop.K=V, Verilog literals
+    assert_eq!(got[4]["COEF_ROM"], "\"mixed.coef.hex\"");
+    assert_eq!(got[4]["F_IN"], rtl["dut"]["F_IN"]);
+    for (k, v) in rtl["params"].as_object().unwrap() {
+        let g = &got[1][k];
+        assert_eq!(
+            g.as_str().map_or(g.to_string(), String::from),
+            v.as_str().unwrap(),
+            "{k}"
+        );
+    }
+
+    if !have("iverilog") {
+        return;
+    }
+    let rtl_src = [
+        "cs16_fit.v",
+        "cs16_delay.v",
+        "cs16_tree.v",
+        "cs16_rpost.v",
+        "cs16_square.v",
+        "cs16_mulrnd.v",
+        "cs16_cgen.v",
+        "cs16_pipeline.v",
+    ];
+    let srcs: Vec<PathBuf> = rtl_src.iter().map(|f| hdl.join(f)).collect();
+    // tb_cs16 with the Icarus flag file runs the set (from its directory: COEF_ROM resolves)
+    let args = std::fs::read_to_string(s.join("mixed.iverilog.args")).unwrap();
+    let o = Command::new("iverilog")
+        .args(["-g2005", "-I", p(&hdl), "-s", "tb_cs16", "-o", "tb.vvp"])
+        .args(["-Ptb_cs16.MAX_COUNT=3000", "-Ptb_cs16.COUNT=3000"])
+        .args(args.lines())
+        .args(&srcs)
+        .arg(hdl.join("tb_cs16.v"))
+        .current_dir(&s)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{:?}", text(&o));
+    let o = Command::new("vvp")
+        .args(["-n", "tb.vvp", "+vectors=mixed.hex", "+count=3000"])
+        .current_dir(&s)
+        .output()
+        .unwrap();
+    let (so, _) = text(&o);
+    assert!(so.lines().any(|l| l == "3000 passed, 0 failed"), "{so}");
+    // the Verilog header instantiates cs16_pipeline with the set's values
+    std::fs::write(
+        s.join("wrap.v"),
+        "`include \"mixed.params.vh\"\nmodule wrap;\n  cs16_pipeline #(`CS16_PARAMS) dut ();\n  initial $display(\"%0d %0d %0d %0d %0s %0d\", dut.F_IN, dut.C_FRAC, dut.COEF_KIND, dut.HAS_NL, dut.COEF_ROM, `CS16_TB_VEC_W);\nendmodule\n",
+    )
+    .unwrap();
+    let o = Command::new("iverilog")
+        .args([
+            "-g2005",
+            "-I",
+            p(&hdl),
+            "-I",
+            p(&s),
+            "-s",
+            "wrap",
+            "-o",
+            "wrap.vvp",
+            "wrap.v",
+        ])
+        .args(&srcs)
+        .current_dir(&s)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{:?}", text(&o));
+    let o = Command::new("vvp")
+        .args(["-n", "wrap.vvp"])
+        .current_dir(&s)
+        .output()
+        .unwrap();
+    let want = format!(
+        "{} {} {} {} mixed.coef.hex {}",
+        dut["F_IN"], dut["C_FRAC"], dut["COEF_KIND"], dut["HAS_NL"], m["width"]
+    );
+    assert!(
+        text(&o).0.lines().any(|l| l == want),
+        "{:?} / {want}",
+        text(&o)
+    );
+    // the VHDL generic map elaborates cs16_pipeline (GHDL runs it, the ROM read from the
+    // set's directory)
+    if have("ghdl") {
+        let gm = std::fs::read_to_string(s.join("mixed.generics.vhd")).unwrap();
+        let w = format!(
+            "library ieee;\nuse ieee.std_logic_1164.all;\nentity wrap is\nend entity;\narchitecture a of wrap is\nbegin\n  dut : entity work.cs16_pipeline\n{gm}\n    port map (clk => '0', rst => '1', in_valid => '0', x => (others => '0'),\n              n => (others => '0'), nl => (others => '0'), out_valid => open,\n              lobe => open, result => open);\nend architecture;\n"
+        );
+        std::fs::write(s.join("wrap.vhd"), w).unwrap();
+        let vsrc: Vec<PathBuf> = std::fs::read_to_string(hdl.join("vhdl/rtl.f"))
+            .unwrap()
+            .lines()
+            .map(|l| hdl.join("vhdl").join(l.trim()))
+            .collect();
+        let o = Command::new("ghdl")
+            .args(["-a", "--std=08"])
+            .args(&vsrc)
+            .arg("wrap.vhd")
+            .current_dir(&s)
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{:?}", text(&o));
+        let o = Command::new("ghdl")
+            .args(["-r", "--std=08", "wrap", "--stop-time=20ns"])
+            .current_dir(&s)
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{:?}", text(&o));
+    }
+    // Verilator reads its flag file (lint of tb_cs16 with those parameters)
+    if have("verilator") {
+        let o = Command::new("verilator")
+            .args([
+                "--lint-only",
+                "-Wno-fatal",
+                "-Wno-lint",
+                "-Wno-style",
+                "--timing",
+            ])
+            .arg(format!("-I{}", hdl.display()))
+            .args(["-f", "mixed.verilator.f", "--top-module", "tb_cs16"])
+            .args(&srcs)
+            .arg(hdl.join("tb_cs16.v"))
+            .current_dir(&s)
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{:?}", text(&o));
+    }
+}
+
+/// The README's table of rounding and overflow names in other tools is the one documented
+/// with `glint::format` (row for row), so the two cannot drift apart.
+#[test]
+fn readme_rounding_names_are_the_format_docs_table() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let docs = std::fs::read_to_string(root.join("src/format/mod.rs")).unwrap();
+    let rows: Vec<&str> = docs
+        .lines()
+        .filter_map(|l| l.strip_prefix("//! "))
+        .filter(|l| l.starts_with('|'))
+        .collect();
+    assert!(rows.len() >= 9, "{rows:?}");
+    let readme = std::fs::read_to_string(root.join("README.md")).unwrap();
+    let table: Vec<&str> = readme
+        .lines()
+        .skip_while(|l| !l.starts_with("| glint | meaning | ac_fixed"))
+        .take_while(|l| l.starts_with('|'))
+        .collect();
+    assert_eq!(table, rows);
+}

@@ -3,9 +3,9 @@
 use clap::Args;
 
 use glint::datapath::Config;
-use glint::vectors::{manifest_file, stream_set, write_set, Spec, VecFormat};
+use glint::vectors::{manifest_file, param_files, stream_set, write_set, Spec, VecFormat};
 use glint::{Error, Result};
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 #[derive(Args)]
 pub struct VectorsArgs {
@@ -40,6 +40,10 @@ pub struct VectorsArgs {
     /// With --out -: where the manifest goes (its data.file is `-`).
     #[arg(long, value_name = "FILE")]
     manifest: Option<PathBuf>,
+    /// Also write the RTL parameters beside the manifest: NAME.params.vh (Verilog),
+    /// NAME.iverilog.args, NAME.verilator.f, NAME.generics.vhd (VHDL), NAME.params.py (cocotb).
+    #[arg(long)]
+    params: bool,
 }
 
 /// Standard output for the data of a streamed set: a closed pipe ends glint quietly, any
@@ -85,6 +89,16 @@ pub fn run(a: VectorsArgs) -> Result<i32> {
         }
         (None, false) => write_set(&cfg, &spec, &a.out)?,
     };
+    if a.params {
+        let dir = match (&a.manifest, streamed) {
+            (Some(mp), true) => mp.parent().unwrap_or(Path::new("")).to_path_buf(),
+            _ => a.out.clone(),
+        };
+        for (name, text) in param_files(&m) {
+            let path = dir.join(&name);
+            glint::report::write_atomic(&path, &text).map_err(|e| Error::io(&path, e))?;
+        }
+    }
     let classes: Vec<String> = m
         .coverage
         .iter()

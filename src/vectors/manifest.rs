@@ -92,14 +92,74 @@ pub struct FileRef {
     pub sha256: String,
 }
 
-/// What the reference RTL needs to run the set: `tb_cs16` parameters (`NAME=VALUE` for
-/// `hdl_ref/run_*.sh`; `COEF_ROM` is relative to the manifest's directory) and the latency.
+/// What the reference RTL needs to run the set: the `cs16_pipeline` parameters typed
+/// (`dut`), the testbench's vector layout (`tb`), both as text for `NAME=VALUE` (`params`, what
+/// `hdl_ref/run_*.sh` take), the latency, and how to pass the coefficient ROM.
 #[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
 pub struct Rtl {
-    /// Parameter name → value, ready for `NAME=VALUE`.
+    /// Every `tb_cs16` parameter (`dut` and `tb`) as text, ready for `NAME=VALUE`.
     pub params: BTreeMap<String, String>,
     /// Cycles from an accepted input to its output (6 + has nl + has coef).
     pub latency: u32,
+    /// Exactly the `cs16_pipeline` parameters this config sets: integers (a value above
+    /// 2^64 − 1, possible only for the 128-bit `COMP_SQk`/`COEF_A`/`COEF_B`, as decimal text);
+    /// `COEF_ROM` (text) is the ROM's path relative to the manifest's directory.
+    pub dut: BTreeMap<String, serde_json::Value>,
+    /// The testbench's vector layout: each field's LSB (`X_LSB`, `N_LSB`, `NL_LSB`,
+    /// `LOBE_LSB`, `OUT_LSB`), its width (`X_W`, …; `NL_W` 0 without nl) and `VEC_W`.
+    pub tb: BTreeMap<String, u64>,
+    /// How to pass `COEF_ROM` (a table coefficient only).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub coef_rom_note: Option<String>,
+}
+
+/// The `tb` keys of [`rtl_params`]: the vector layout, not `cs16_pipeline` parameters.
+fn is_layout_key(k: &str) -> bool {
+    k.ends_with("_LSB") || k == "VEC_W"
+}
+
+impl Rtl {
+    /// The RTL description of a pipeline's set with this layout and ROM file.
+    pub fn of(p: &Pipeline, layout: &Layout, rom_file: Option<&str>) -> Rtl {
+        let params = rtl_params(p, layout, rom_file);
+        let dut = params
+            .iter()
+            .filter(|(k, _)| !is_layout_key(k))
+            .map(|(k, v)| {
+                let v = match v.parse::<u64>() {
+                    Ok(n) => serde_json::Value::from(n),
+                    Err(_) => serde_json::Value::from(v.as_str()),
+                };
+                (k.clone(), v)
+            })
+            .collect();
+        let mut tb: BTreeMap<String, u64> = params
+            .iter()
+            .filter(|(k, _)| is_layout_key(k))
+            .map(|(k, v)| (k.clone(), v.parse().expect("layout keys are integers")))
+            .collect();
+        for (kind, key) in [
+            (FieldKind::X, "X_W"),
+            (FieldKind::N, "N_W"),
+            (FieldKind::Nl, "NL_W"),
+            (FieldKind::Lobe, "LOBE_W"),
+            (FieldKind::Out, "OUT_W"),
+        ] {
+            tb.insert(key.into(), layout.field(kind).map_or(0, |f| f.width as u64));
+        }
+        let coef_rom_note = rom_file.map(|f| {
+            format!(
+                "COEF_ROM {f} is relative to the manifest's directory: run the simulator there, or pass COEF_ROM=<that directory>/{f} (hdl_ref/run_*.sh make an existing path absolute)"
+            )
+        });
+        Rtl {
+            params,
+            latency: 6 + p.nl.is_some() as u32 + p.coef.is_some() as u32,
+            dut,
+            tb,
+            coef_rom_note,
+        }
+    }
 }
 
 /// The manifest `NAME.json` of a vector set.
@@ -276,12 +336,29 @@ impl Manifest {
                 params.get(&k)
             ));
         }
-        let latency = 6 + p.nl.is_some() as u32 + p.coef.is_some() as u32;
-        if self.rtl.latency != latency {
+        let want = Rtl::of(&p, &layout, rom.as_deref());
+        if self.rtl.latency != want.latency {
             return Err(format!(
-                "rtl.latency is {}, the config gives {latency}",
-                self.rtl.latency
+                "rtl.latency is {}, the config gives {}",
+                self.rtl.latency, want.latency
             ));
+        }
+        if let Some(k) = differing_key(&self.rtl.dut, &want.dut) {
+            return Err(format!(
+                "rtl.dut.{k} is {:?}, the config gives {:?}",
+                self.rtl.dut.get(&k),
+                want.dut.get(&k)
+            ));
+        }
+        if let Some(k) = differing_key(&self.rtl.tb, &want.tb) {
+            return Err(format!(
+                "rtl.tb.{k} is {:?}, the config gives {:?}",
+                self.rtl.tb.get(&k),
+                want.tb.get(&k)
+            ));
+        }
+        if self.rtl.coef_rom_note != want.coef_rom_note {
+            return Err("rtl.coef_rom_note is not the config's".into());
         }
         Ok((p, layout))
     }
@@ -296,6 +373,17 @@ impl Manifest {
             format: self.format,
         }
     }
+}
+
+/// The first key whose value differs between two maps (missing on either side counts).
+fn differing_key<V: PartialEq>(
+    got: &BTreeMap<String, V>,
+    want: &BTreeMap<String, V>,
+) -> Option<String> {
+    want.iter()
+        .find(|(k, v)| got.get(*k) != Some(v))
+        .map(|(k, _)| k.clone())
+        .or_else(|| got.keys().find(|k| !want.contains_key(*k)).cloned())
 }
 
 /// The manifest's fields against the config's layout: the same fields in the same order at

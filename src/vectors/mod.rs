@@ -39,6 +39,7 @@ mod gen;
 pub mod hex;
 mod layout;
 mod manifest;
+mod params;
 mod read;
 mod stream;
 mod verify;
@@ -49,6 +50,7 @@ pub use layout::{Field, FieldKind, Layout, VecFormat};
 pub use manifest::{
     manifest_file, rtl_params, sha256_hex, Coverage, CoverageClass, FileRef, Manifest, Rtl,
 };
+pub use params::param_files;
 pub use stream::stream_set;
 pub use verify::{verify, verify_from, DutFields, FieldReport, VerifyOptions, VerifyReport};
 
@@ -259,7 +261,6 @@ fn manifest(
         file: rom_name.clone(),
         sha256: sha256_hex(r),
     });
-    let latency = 6 + p.nl.is_some() as u32 + p.coef.is_some() as u32;
     Manifest {
         glint_version: env!("CARGO_PKG_VERSION").to_string(),
         config: p.config().clone(),
@@ -276,10 +277,7 @@ fn manifest(
         hex_digits: layout.hex_digits(),
         fields: layout.fields().to_vec(),
         coverage,
-        rtl: Rtl {
-            params: rtl_params(p, layout, rom.as_ref().map(|_| rom_name.as_str())),
-            latency,
-        },
+        rtl: Rtl::of(p, layout, rom.as_ref().map(|_| rom_name.as_str())),
         coef_rom,
         manifest_sha256: String::new(),
     }
