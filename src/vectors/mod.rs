@@ -1,8 +1,9 @@
 //! Golden test vectors: generation (`glint vectors`), the manifest, verification of a DUT's
 //! results (`glint verify`) and the regression check of committed sets (`glint check`).
 //!
-//! A set is `NAME.hex` (or `.csv`/`.jsonl`) plus the manifest `NAME.json` (and, for a table
-//! coefficient, the ROM `NAME.coef.hex`). Its content is a pure function of the manifest's
+//! A set is `NAME.hex` plus the manifest `NAME.json`, or `NAME.csv` / `NAME.jsonl` plus
+//! `NAME.csv.json` / `NAME.jsonl.json` (and, for a table coefficient, the ROM
+//! `NAME.coef.hex`). Its content is a pure function of the manifest's
 //! config, count, seed, format and flags: the hard cases of the pipeline first, then seeded
 //! random inputs, 7 in 8 of them drawn from the lit part of the lobe (d = 1 − x < 16/n; 6 in
 //! 8 concentrated towards the peak so that most lobes are not rounded to 0), or
@@ -38,13 +39,20 @@ mod gen;
 pub mod hex;
 mod layout;
 mod manifest;
+mod params;
+mod read;
+mod stream;
 mod verify;
 
 pub use check::{check_dir, check_set, CheckReport};
 pub use gen::MAX_EXHAUSTIVE;
 pub use layout::{Field, FieldKind, Layout, VecFormat};
-pub use manifest::{rtl_params, sha256_hex, Coverage, CoverageClass, FileRef, Manifest, Rtl};
-pub use verify::{verify, DutFields, VerifyReport};
+pub use manifest::{
+    manifest_file, rtl_params, sha256_hex, Coverage, CoverageClass, FileRef, Manifest, Rtl,
+};
+pub use params::param_files;
+pub use stream::stream_set;
+pub use verify::{verify, verify_from, DutFields, FieldReport, VerifyOptions, VerifyReport};
 
 use crate::datapath::{CoefForm, Config, Pipeline, StageKind};
 use crate::error::{Error, Result};
@@ -254,7 +262,6 @@ fn manifest(
         file: rom_name.clone(),
         sha256: sha256_hex(r),
     });
-    let latency = 6 + p.nl.is_some() as u32 + p.coef.is_some() as u32;
     Manifest {
         glint_version: env!("CARGO_PKG_VERSION").to_string(),
         config: p.config().clone(),
@@ -271,10 +278,7 @@ fn manifest(
         hex_digits: layout.hex_digits(),
         fields: layout.fields().to_vec(),
         coverage,
-        rtl: Rtl {
-            params: rtl_params(p, layout, rom.as_ref().map(|_| rom_name.as_str())),
-            latency,
-        },
+        rtl: Rtl::of(p, layout, rom.as_ref().map(|_| rom_name.as_str())),
         coef_rom,
         manifest_sha256: String::new(),
     }
@@ -383,7 +387,7 @@ pub fn write_set(config: &Config, spec: &Spec, dir: &Path) -> Result<Manifest> {
         set.add(&r.file, &rom)?;
     }
     let text = serde_json::to_string_pretty(&m).expect("manifest serializes") + "\n";
-    set.add(&format!("{name}.json"), text.as_bytes())?;
+    set.add(&manifest_file(&name, spec.format), text.as_bytes())?;
     set.commit()?;
     Ok(m)
 }
