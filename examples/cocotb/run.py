@@ -57,6 +57,8 @@ def main():
         test_module="test_cs16",
         test_dir=HERE,
         build_dir=build,
+        # cocotb writes results.xml into test_dir by default: keep it in the build directory
+        results_xml=str(build / "results.xml"),
         extra_env={
             "GLINT_VECTORS": str(base / man["data"]["file"]),
             "GLINT_RESULTS": str(a.results.resolve()),
