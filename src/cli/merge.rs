@@ -15,13 +15,8 @@ pub struct MergeArgs {
     /// Output directory of the merged report.
     #[arg(long)]
     out: PathBuf,
-    /// The hardware columns and cost plots (`glint hw` on iCE40 and ECP5 for every config,
-    /// cached) even when GLINT_NO_HW is set; they are the default.
-    #[arg(long, conflicts_with = "no_hw")]
-    hw: bool,
-    /// Without the hardware columns (also: env GLINT_NO_HW=1).
-    #[arg(long)]
-    no_hw: bool,
+    #[command(flatten)]
+    hw: super::HwFlags,
 }
 
 pub fn run(a: MergeArgs) -> Result<i32> {
@@ -38,7 +33,7 @@ pub fn run(a: MergeArgs) -> Result<i32> {
     }
     check_shard_set(&shards)?;
     let merged = merger.finish()?;
-    let figures = super::hw_wanted(a.hw, a.no_hw).then(|| {
+    let figures = a.hw.wanted().then(|| {
         let family: Vec<_> = merged.configs.iter().map(|c| c.config.clone()).collect();
         glint::report::hw_figures(&family, &a.out.join(HW_LOGS))
     });

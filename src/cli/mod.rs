@@ -204,14 +204,29 @@ pub(crate) fn flag(name: &'static str) -> impl Fn(glint::Error) -> glint::Error 
     }
 }
 
-/// Whether `report`, `sweep` and `merge` add the hardware columns: yes by default; `--no-hw`
-/// or the environment variable `GLINT_NO_HW` (any value but empty or `0`) skips them; `--hw`
-/// asks for them whatever `GLINT_NO_HW` says.
-pub(crate) fn hw_wanted(hw: bool, no_hw: bool) -> bool {
-    if no_hw {
-        return false;
+/// `--hw` / `--no-hw`, as `glint report`, `sweep` and `merge` take them.
+#[derive(clap::Args)]
+pub(crate) struct HwFlags {
+    /// The hardware columns and cost plots (`glint hw` on iCE40 and ECP5 for every config,
+    /// cached, synthesized while the sweep runs) even when GLINT_NO_HW is set; they are the
+    /// default.
+    #[arg(long, conflicts_with = "no_hw")]
+    hw: bool,
+    /// Without the hardware columns (also: env GLINT_NO_HW=1).
+    #[arg(long)]
+    no_hw: bool,
+}
+
+impl HwFlags {
+    /// Whether to add the hardware columns: yes by default; `--no-hw` or the environment
+    /// variable `GLINT_NO_HW` (any value but empty or `0`) skips them; `--hw` asks for them
+    /// whatever `GLINT_NO_HW` says.
+    pub(crate) fn wanted(&self) -> bool {
+        if self.no_hw {
+            return false;
+        }
+        self.hw || !std::env::var("GLINT_NO_HW").is_ok_and(|v| !v.is_empty() && v != "0")
     }
-    hw || !std::env::var("GLINT_NO_HW").is_ok_and(|v| !v.is_empty() && v != "0")
 }
 
 /// The hardware figures of `family` (`glint hw` on iCE40 and ECP5, cached) computed in a

@@ -25,14 +25,8 @@ pub struct ReportArgs {
     /// No progress (a bar on a terminal, else a line every 10 s).
     #[arg(long)]
     quiet: bool,
-    /// The hardware columns and cost plots (`glint hw` on iCE40 and ECP5 for every config,
-    /// cached, synthesized while the sweep runs) even when GLINT_NO_HW is set; they are the
-    /// default.
-    #[arg(long, conflicts_with = "no_hw")]
-    hw: bool,
-    /// Without the hardware columns (also: env GLINT_NO_HW=1).
-    #[arg(long)]
-    no_hw: bool,
+    #[command(flatten)]
+    hw: super::HwFlags,
 }
 
 pub fn run(a: ReportArgs) -> Result<i32> {
@@ -50,7 +44,7 @@ pub fn run(a: ReportArgs) -> Result<i32> {
     };
     let total = sweep::chunk_count(&cfgs, &spec, Shard::ALL)?;
     let bar = Progress::new("glint report", "chunks", total, a.quiet);
-    let hw = super::hw_wanted(a.hw, a.no_hw);
+    let hw = a.hw.wanted();
     let (state, figures) = super::with_hw_figures(&cfgs, &a.out.join(HW_LOGS), hw, || {
         let s = sweep::run(&cfgs, &spec, Shard::ALL, &|k| bar.inc(k));
         bar.finish();

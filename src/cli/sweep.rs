@@ -45,14 +45,8 @@ pub struct SweepArgs {
     /// No progress (a bar on a terminal, else a line every 10 s).
     #[arg(long)]
     quiet: bool,
-    /// The hardware columns and cost plots (`glint hw` on iCE40 and ECP5 for every config,
-    /// cached, synthesized while the sweep runs) even when GLINT_NO_HW is set; they are the
-    /// default.
-    #[arg(long, conflicts_with = "no_hw")]
-    hw: bool,
-    /// Without the hardware columns (also: env GLINT_NO_HW=1).
-    #[arg(long)]
-    no_hw: bool,
+    #[command(flatten)]
+    hw: super::HwFlags,
 }
 
 /// The directory of the `glint hw` logs inside an output directory.
@@ -112,7 +106,7 @@ pub fn run(a: SweepArgs) -> Result<i32> {
     let total = sweep::chunk_count(&cfgs, &spec, shard)?; // builds every config: errors before writing
     let bar = Progress::new("glint sweep", "chunks", total, a.quiet);
     // a shard's report is partial: the hardware columns come with `glint merge`
-    let hw = super::hw_wanted(a.hw, a.no_hw) && shard == Shard::ALL;
+    let hw = a.hw.wanted() && shard == Shard::ALL;
     let (state, figures) = super::with_hw_figures(&cfgs, &a.out.join(HW_LOGS), hw, || {
         let s = sweep::run(&cfgs, &spec, shard, &|k| bar.inc(k));
         bar.finish();
