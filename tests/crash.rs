@@ -47,6 +47,20 @@ fn normalized(name: &str, bytes: Vec<u8>) -> Vec<u8> {
             return serde_json::to_vec(&v).unwrap();
         }
     }
+    if name.ends_with(".html") {
+        // report.html inlines the accuracy–cost plot (a time axis: dropped, as the .svg is)
+        // and the timed table cells (their digits dropped); the rest must not vary
+        let text = String::from_utf8_lossy(&bytes);
+        let text = match (
+            text.find("<figure id=\"plot-accuracy_cost\">"),
+            text.find("<figure id=\"plot-accuracy_cost\">")
+                .and_then(|a| text[a..].find("</figure>").map(|b| a + b)),
+        ) {
+            (Some(a), Some(b)) => format!("{}{}", &text[..a], &text[b..]),
+            _ => text.into_owned(),
+        };
+        return text.bytes().filter(|b| !b.is_ascii_digit()).collect();
+    }
     if name.ends_with(".md") {
         let text = String::from_utf8_lossy(&bytes);
         let mut out = String::new();
