@@ -38,6 +38,7 @@ pub mod reference;
 pub mod report;
 pub mod rng;
 pub mod scene;
+pub mod schema;
 pub mod sweep;
 pub mod vectors;
 

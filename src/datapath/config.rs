@@ -16,7 +16,9 @@ pub const MAX_COEF_INT: u32 = 16;
 /// use glint::datapath::CoefSource;
 /// assert_eq!("exact".parse::<CoefSource>().unwrap(), CoefSource::Exact);
 /// ```
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize, Default)]
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize, Default, schemars::JsonSchema,
+)]
 #[serde(rename_all = "kebab-case")]
 pub enum CoefSource {
     /// The paper's linear forms `(a·n + b)/(S·π)`.
@@ -113,22 +115,24 @@ fn opt_int_bits<'de, D: Deserializer<'de>>(d: D) -> std::result::Result<Option<u
 }
 
 /// The input x: unsigned UQ1.`frac`.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct InputSpec {
     /// Fraction bits of x.
     #[serde(deserialize_with = "frac")]
+    #[schemars(range(min = MIN_FRAC, max = MAX_FRAC))]
     pub frac: u32,
 }
 
 /// A rounding stage: its output fraction bits and rounding mode; a squaring stage may also
 /// truncate its partial-product matrix (`truncate`, `compensation`, see "Truncated squarers"
 /// in `docs/datapath.md`). Absent keys stay absent when the config is written back.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct StageSpec {
     /// Output fraction bits.
     #[serde(deserialize_with = "frac")]
+    #[schemars(range(min = MIN_FRAC, max = MAX_FRAC))]
     pub frac: u32,
     /// Rounding (default `trunc`).
     #[serde(default)]
@@ -139,6 +143,7 @@ pub struct StageSpec {
         deserialize_with = "opt_truncate",
         skip_serializing_if = "Option::is_none"
     )]
+    #[schemars(range(min = 0, max = MAX_TRUNCATE))]
     pub truncate: Option<u32>,
     /// Squarings only: the compensation added before the rounding (default `mean`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -207,6 +212,22 @@ impl Compensation {
     }
 }
 
+impl schemars::JsonSchema for Compensation {
+    fn schema_name() -> std::borrow::Cow<'static, str> {
+        "Compensation".into()
+    }
+
+    fn json_schema(_: &mut schemars::SchemaGenerator) -> schemars::Schema {
+        schemars::json_schema!({
+            "description": "The compensation constant of a truncated squarer: a raw integer (units of 2^-2P), \"none\" (0) or \"mean\".",
+            "oneOf": [
+                {"type": "string", "enum": ["none", "mean"]},
+                {"type": "integer", "minimum": 0}
+            ]
+        })
+    }
+}
+
 impl Serialize for Compensation {
     fn serialize<S: serde::Serializer>(&self, s: S) -> std::result::Result<S::Ok, S::Error> {
         match self {
@@ -251,14 +272,16 @@ impl<'de> Deserialize<'de> for Compensation {
 }
 
 /// The N·L multiply of the "modified" models: the N·L input's fraction bits, and the product's.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct NlSpec {
     /// Fraction bits of the N·L input.
     #[serde(deserialize_with = "frac")]
+    #[schemars(range(min = MIN_FRAC, max = MAX_FRAC))]
     pub input_frac: u32,
     /// Fraction bits of the product.
     #[serde(deserialize_with = "frac")]
+    #[schemars(range(min = MIN_FRAC, max = MAX_FRAC))]
     pub frac: u32,
     /// Rounding of the product (default `trunc`).
     #[serde(default)]
@@ -268,14 +291,16 @@ pub struct NlSpec {
 /// The coefficient multiply: output format UQ`int`.`frac`, its rounding and overflow, and the
 /// format of the coefficient constants (`const_int`.`const_frac`, default the output's) with
 /// the rounding used to quantize them (default `half-even`).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct CoefMulSpec {
     /// Integer bits of the output.
     #[serde(deserialize_with = "int_bits")]
+    #[schemars(range(min = 1, max = MAX_COEF_INT))]
     pub int: u32,
     /// Fraction bits of the output.
     #[serde(deserialize_with = "frac")]
+    #[schemars(range(min = MIN_FRAC, max = MAX_FRAC))]
     pub frac: u32,
     /// Rounding of the product (default `trunc`).
     #[serde(default)]
@@ -289,6 +314,7 @@ pub struct CoefMulSpec {
         deserialize_with = "opt_frac",
         skip_serializing_if = "Option::is_none"
     )]
+    #[schemars(range(min = MIN_FRAC, max = MAX_FRAC))]
     pub const_frac: Option<u32>,
     /// Integer bits of the coefficient constants (default `int`).
     #[serde(
@@ -296,6 +322,7 @@ pub struct CoefMulSpec {
         deserialize_with = "opt_int_bits",
         skip_serializing_if = "Option::is_none"
     )]
+    #[schemars(range(min = 1, max = MAX_COEF_INT))]
     pub const_int: Option<u32>,
     /// Rounding of the constants (default `half-even`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -316,7 +343,7 @@ pub struct CoefMulSpec {
 ///     .unwrap_err().to_string();
 /// assert!(err.contains("out of range (allowed 4..=48)") && err.contains("line 1"), "{err}");
 /// ```
-#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct Config {
     /// A name for reports and vector files.

@@ -42,7 +42,9 @@ pub const MIN_FRAC: u32 = 4;
 /// assert_eq!(round_shr(5, 1, Round::HalfUp), 3);
 /// assert_eq!(round_shr(5, 1, Round::HalfEven), 2);
 /// ```
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize, Default)]
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize, Default, schemars::JsonSchema,
+)]
 #[serde(rename_all = "kebab-case")]
 pub enum Round {
     /// Toward −∞ (drop the bits).
@@ -124,7 +126,9 @@ impl FromStr for Round {
 /// assert_eq!(f.overflow(5, Overflow::Saturate), 3);
 /// assert_eq!(f.overflow(5, Overflow::Wrap), 1);
 /// ```
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize, Default)]
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize, Default, schemars::JsonSchema,
+)]
 #[serde(rename_all = "kebab-case")]
 pub enum Overflow {
     /// Clamp to the nearest representable value.

@@ -11,7 +11,7 @@ use std::str::FromStr;
 /// assert!(!m.uses_nl());
 /// assert!("phong-modified".parse::<Model>().unwrap().uses_nl());
 /// ```
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(rename_all = "kebab-case")]
 pub enum Model {
     /// cos^n of the angle between V and the mirror vector R.

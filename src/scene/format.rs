@@ -177,49 +177,59 @@ fn opt_positive<'de, D: Deserializer<'de>>(d: D) -> std::result::Result<Option<f
 }
 
 /// The pinhole camera. `fov` is the vertical field of view in degrees.
-#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct Camera {
     /// The eye.
     #[serde(deserialize_with = "finite3")]
+    #[schemars(inner(range(min = -MAX_COMPONENT, max = MAX_COMPONENT)))]
     pub position: Vec3,
     /// The point looked at.
     #[serde(deserialize_with = "finite3")]
+    #[schemars(inner(range(min = -MAX_COMPONENT, max = MAX_COMPONENT)))]
     pub target: Vec3,
     /// The up direction (default +y).
     #[serde(default, deserialize_with = "opt_nonzero3")]
+    #[schemars(inner(range(min = -MAX_COMPONENT, max = MAX_COMPONENT)))]
     pub up: Option<Vec3>,
     /// Vertical field of view, degrees, in (0, 180).
     #[serde(deserialize_with = "fov")]
+    #[schemars(extend("exclusiveMinimum" = 0, "exclusiveMaximum" = 180))]
     pub fov: f64,
     /// Image width in pixels, 1..=8192.
     #[serde(deserialize_with = "resolution")]
+    #[schemars(range(min = 1, max = MAX_RESOLUTION))]
     pub width: u32,
     /// Image height in pixels, 1..=8192.
     #[serde(deserialize_with = "resolution")]
+    #[schemars(range(min = 1, max = MAX_RESOLUTION))]
     pub height: u32,
 }
 
 /// A light. Point lights fall off as 1/d².
-#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Deserialize, schemars::JsonSchema)]
 #[serde(tag = "type", rename_all = "kebab-case", deny_unknown_fields)]
 pub enum Light {
     /// Light arriving along `direction` (pointing from the light into the scene).
     Directional {
         /// The direction the light travels.
         #[serde(deserialize_with = "direction")]
+        #[schemars(inner(range(min = -MAX_COMPONENT, max = MAX_COMPONENT)))]
         direction: Vec3,
         /// RGB intensity (irradiance at normal incidence), each >= 0.
         #[serde(deserialize_with = "intensity")]
+        #[schemars(inner(range(min = 0.0, max = MAX_COMPONENT)))]
         intensity: Vec3,
     },
     /// An isotropic point light.
     Point {
         /// Where it is.
         #[serde(deserialize_with = "position")]
+        #[schemars(inner(range(min = -MAX_COMPONENT, max = MAX_COMPONENT)))]
         position: Vec3,
         /// RGB intensity at distance 1, each >= 0.
         #[serde(deserialize_with = "intensity")]
+        #[schemars(inner(range(min = 0.0, max = MAX_COMPONENT)))]
         intensity: Vec3,
     },
 }
@@ -232,6 +242,20 @@ pub enum ConfigSpec {
     Named(String),
     /// A config written inline.
     Inline(Box<Config>),
+}
+
+impl schemars::JsonSchema for ConfigSpec {
+    fn schema_name() -> std::borrow::Cow<'static, str> {
+        "ConfigSpec".into()
+    }
+
+    fn json_schema(g: &mut schemars::SchemaGenerator) -> schemars::Schema {
+        let inline = g.subschema_for::<Config>();
+        schemars::json_schema!({
+            "description": "A preset name (q8 …) or the path of a JSON config relative to the scene file, or an inline config object.",
+            "oneOf": [{"type": "string"}, inline]
+        })
+    }
 }
 
 impl<'de> Deserialize<'de> for ConfigSpec {
@@ -259,7 +283,7 @@ impl<'de> Deserialize<'de> for ConfigSpec {
 
 /// A material: the specular lobe and its colour, an optional diffuse colour (shaded in f64,
 /// identically in the three images, for context), and optionally its own datapath config.
-#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct Material {
     /// The name objects refer to.
@@ -268,15 +292,18 @@ pub struct Material {
     pub model: Model,
     /// The exponent, 16..=1024.
     #[serde(deserialize_with = "exponent")]
+    #[schemars(range(min = N_MIN, max = N_MAX))]
     pub n: u16,
     /// Specular colour, RGB, each >= 0.
     #[serde(deserialize_with = "colour")]
+    #[schemars(inner(range(min = 0.0, max = MAX_COMPONENT)))]
     pub ks: Vec3,
     /// Coefficient source (default: the config's).
     #[serde(default)]
     pub coef: Option<CoefSource>,
     /// Diffuse colour (Lambert, f64, not through the datapath).
     #[serde(default, deserialize_with = "opt_colour")]
+    #[schemars(inner(range(min = 0.0, max = MAX_COMPONENT)))]
     pub kd: Option<Vec3>,
     /// This material's datapath config (default: the scene's).
     #[serde(default)]
@@ -284,16 +311,18 @@ pub struct Material {
 }
 
 /// A surface.
-#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Deserialize, schemars::JsonSchema)]
 #[serde(tag = "type", rename_all = "kebab-case", deny_unknown_fields)]
 pub enum Object {
     /// A sphere.
     Sphere {
         /// Its centre.
         #[serde(deserialize_with = "center")]
+        #[schemars(inner(range(min = -MAX_COMPONENT, max = MAX_COMPONENT)))]
         center: Vec3,
         /// Its radius, > 0.
         #[serde(deserialize_with = "radius")]
+        #[schemars(range(min = SCALE_RANGE.0, max = SCALE_RANGE.1))]
         radius: f64,
         /// A material name.
         material: String,
@@ -303,9 +332,11 @@ pub enum Object {
     Plane {
         /// A point on it.
         #[serde(deserialize_with = "point")]
+        #[schemars(inner(range(min = -MAX_COMPONENT, max = MAX_COMPONENT)))]
         point: Vec3,
         /// Its normal.
         #[serde(deserialize_with = "normal")]
+        #[schemars(inner(range(min = -MAX_COMPONENT, max = MAX_COMPONENT)))]
         normal: Vec3,
         /// A material name.
         material: String,
@@ -322,7 +353,7 @@ impl Object {
 }
 
 /// A scene as written in JSON.
-#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct SceneFile {
     /// The camera.
@@ -330,6 +361,7 @@ pub struct SceneFile {
     /// Radiance is multiplied by this before clamping to [0, 1] (default: 1 / the largest
     /// value of the cs16 image).
     #[serde(default, deserialize_with = "opt_positive")]
+    #[schemars(range(min = SCALE_RANGE.0, max = SCALE_RANGE.1))]
     pub exposure: Option<f64>,
     /// The scene-level datapath config (default `q16`).
     #[serde(default)]

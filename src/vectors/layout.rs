@@ -74,7 +74,7 @@ serde_as_text!(FieldKind);
 
 /// One field of a vector: what it holds, the bit position of its LSB in the packed line, and
 /// its width in bits.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct Field {
     /// What the field holds (serialized as `name`).
     #[serde(rename = "name")]
@@ -225,7 +225,9 @@ impl Layout {
 /// assert_eq!(VecFormat::Jsonl.extension(), "jsonl");
 /// assert!("xml".parse::<VecFormat>().is_err());
 /// ```
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default, schemars::JsonSchema,
+)]
 #[serde(rename_all = "lowercase")]
 pub enum VecFormat {
     /// One packed hex word per line, for `$readmemh` (file `NAME.hex`).

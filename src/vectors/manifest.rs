@@ -75,7 +75,7 @@ impl FromStr for CoverageClass {
 serde_as_text!(CoverageClass);
 
 /// The number of vectors of one coverage class.
-#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct Coverage {
     /// The class.
     pub class: CoverageClass,
@@ -84,7 +84,7 @@ pub struct Coverage {
 }
 
 /// A file of the set and its SHA-256 (lowercase hex).
-#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct FileRef {
     /// The file name, relative to the manifest's directory.
     pub file: String,
@@ -95,7 +95,7 @@ pub struct FileRef {
 /// What the reference RTL needs to run the set: the `cs16_pipeline` parameters typed
 /// (`dut`), the testbench's vector layout (`tb`), both as text for `NAME=VALUE` (`params`, what
 /// `hdl_ref/run_*.sh` take), the latency, and how to pass the coefficient ROM.
-#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct Rtl {
     /// Every `tb_cs16` parameter (`dut` and `tb`) as text, ready for `NAME=VALUE`.
     pub params: BTreeMap<String, String>,
@@ -163,7 +163,7 @@ impl Rtl {
 }
 
 /// The manifest `NAME.json` of a vector set.
-#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct Manifest {
     /// The glint version that wrote the set.

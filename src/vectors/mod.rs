@@ -13,7 +13,8 @@
 //! are generated and formatted in parallel and written in order.
 
 /// Serialize a type as its `Display` text and deserialize it with its `FromStr` (whose
-/// error is a message), for the names manifests spell out.
+/// error is a message), for the names manifests spell out; its JSON Schema is the string
+/// enumeration of every value (`<$t>::all()`).
 macro_rules! serde_as_text {
     ($t:ty) => {
         impl serde::Serialize for $t {
@@ -29,6 +30,17 @@ macro_rules! serde_as_text {
             fn deserialize<D: serde::Deserializer<'de>>(d: D) -> std::result::Result<$t, D::Error> {
                 let s = String::deserialize(d)?;
                 s.parse().map_err(serde::de::Error::custom)
+            }
+        }
+
+        impl schemars::JsonSchema for $t {
+            fn schema_name() -> std::borrow::Cow<'static, str> {
+                stringify!($t).into()
+            }
+
+            fn json_schema(_: &mut schemars::SchemaGenerator) -> schemars::Schema {
+                let names: Vec<String> = <$t>::all().map(|v| v.to_string()).collect();
+                schemars::json_schema!({"type": "string", "enum": names})
             }
         }
     };
