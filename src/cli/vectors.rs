@@ -94,10 +94,11 @@ pub fn run(a: VectorsArgs) -> Result<i32> {
             (Some(mp), true) => mp.parent().unwrap_or(Path::new("")).to_path_buf(),
             _ => a.out.clone(),
         };
+        let mut set = glint::io::commit::FileSet::begin(&dir)?;
         for (name, text) in param_files(&m) {
-            let path = dir.join(&name);
-            glint::report::write_atomic(&path, &text).map_err(|e| Error::io(&path, e))?;
+            set.add(&name, text.as_bytes())?;
         }
+        set.commit()?;
     }
     let classes: Vec<String> = m
         .coverage

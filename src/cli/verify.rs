@@ -33,7 +33,7 @@ pub struct VerifyArgs {
 }
 
 fn write_file(path: &Path, text: &str, flag: &str) -> Result<()> {
-    glint::report::write_atomic(path, text)
+    glint::io::commit::write_one(path, text.as_bytes())
         .map_err(|e| Error::Invalid(format!("--{flag} {}: {e}", path.display())))
 }
 

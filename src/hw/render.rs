@@ -1,7 +1,8 @@
 //! The outputs of a family run: `hw.json` and the `hw.md` table.
 
 use super::{flow, HwResult, Pipelining, Target};
-use crate::{Error, Result};
+use crate::io::commit::FileSet;
+use crate::Result;
 use serde::Serialize;
 use std::path::Path;
 
@@ -178,15 +179,10 @@ fn fpga_table(s: &mut String, target: Target, results: &[HwResult]) {
     s.push_str(&table(&h, &rows));
 }
 
-/// Write `hw.json` and `hw.md` into `dir` (created if missing), each atomically.
+/// Write `hw.json` and `hw.md` into `dir` (created if missing) as one [`FileSet`].
 pub fn write_outputs(dir: &Path, target: Target, results: &[HwResult]) -> Result<()> {
-    std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
-    for (name, text) in [
-        ("hw.json", to_json(target, results)),
-        ("hw.md", to_markdown(target, results)),
-    ] {
-        let p = dir.join(name);
-        crate::report::write_atomic(&p, &text).map_err(|e| Error::io(&p, e))?;
-    }
-    Ok(())
+    let mut set = FileSet::begin(dir)?;
+    set.add("hw.json", to_json(target, results).as_bytes())?;
+    set.add("hw.md", to_markdown(target, results).as_bytes())?;
+    set.commit()
 }

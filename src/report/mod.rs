@@ -568,11 +568,6 @@ impl Report {
     }
 }
 
-/// Write `contents` to `path` atomically (a one-file [`FileSet`]).
-pub fn write_atomic(path: &Path, contents: &str) -> std::io::Result<()> {
-    crate::io::commit::write_one(path, contents.as_bytes()).map_err(std::io::Error::other)
-}
-
 /// Stage `report.json`, `report.md`, the SVG plots, `report.html` (all of them on one page) and `configs/NAME.json` of every config
 /// that is not a preset into `set` (committed by the caller with the rest of its outputs);
 /// the set owns `configs/` and the `*.svg` files (an earlier report's extras are removed).

@@ -4,7 +4,7 @@
 use super::{coef_rom, generate, Manifest, Spec};
 use crate::datapath::{Config, Pipeline};
 use crate::error::{Error, Result};
-use crate::report::write_atomic;
+use crate::io::commit::FileSet;
 use std::io::Write;
 use std::path::Path;
 
@@ -35,14 +35,18 @@ pub fn stream_set(
         Some(d) if !d.as_os_str().is_empty() => d,
         _ => Path::new("."),
     };
-    std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
+    let name = manifest
+        .file_name()
+        .and_then(|n| n.to_str())
+        .ok_or_else(|| Error::Invalid(format!("{}: no file name", manifest.display())))?;
+    // the ROM and the manifest are one set: committed together, or neither
+    let mut set = FileSet::begin(dir)?;
     if let (Some(rom), Some(r)) = (coef_rom(&p), &m.coef_rom) {
-        let path = dir.join(&r.file);
-        let text = String::from_utf8(rom).expect("a hex ROM is ASCII");
-        write_atomic(&path, &text).map_err(|e| Error::io(&path, e))?;
+        set.add(&r.file, &rom)?;
     }
     let text = serde_json::to_string_pretty(&m).expect("manifest serializes") + "\n";
-    write_atomic(manifest, &text).map_err(|e| Error::io(manifest, e))?;
+    set.add(name, text.as_bytes())?;
+    set.commit()?;
     let m2 = generate(&p, spec, |b| {
         out.write_all(b)
             .map_err(|e| Error::io("standard output", e))
