@@ -15,6 +15,8 @@ use std::io::Read;
 use std::path::Path;
 use std::str::FromStr;
 
+mod report;
+
 /// How many mismatch lines a report keeps (and how many per field).
 pub const MAX_LISTED: usize = 20;
 
@@ -311,44 +313,15 @@ pub fn verify_from(
         &layout,
         |ln, w| hex_columns(&layout, opts.fields, what, ln, w),
     )?;
-    if opts.fields != DutFields::Auto && d.format != VecFormat::Readmemh {
-        return Err(Error::Invalid(format!(
-            "{what}: fields {:?} are for a hex DUT file; this one is {} and names its fields ({})",
-            opts.fields,
-            d.format,
-            names(&d.kinds)
-        )));
-    }
+    check_fields_option(opts.fields, d.format, &d.kinds, what)?;
     let fields = layout.fields();
-    let at: Vec<usize> = d
-        .kinds
-        .iter()
-        .map(|k| {
-            fields
-                .iter()
-                .position(|f| f.kind == *k)
-                .expect("a layout field")
-        })
-        .collect();
+    let at = positions(&layout, &d.kinds);
     let inputs: Vec<usize> = (0..fields.len())
         .filter(|&i| fields[i].kind.is_input())
         .collect();
     let k = opts.tolerance_lsb as i128;
     let span = (2 * opts.tolerance_lsb).max(8);
-    let mut reports: Vec<FieldReport> = d
-        .kinds
-        .iter()
-        .map(|&kind| FieldReport {
-            kind,
-            mismatches: 0,
-            unknown: 0,
-            within_tolerance: 0,
-            histogram: BTreeMap::new(),
-            beyond: (0, 0),
-            max_abs_diff: 0,
-            first: Vec::new(),
-        })
-        .collect();
+    let mut reports: Vec<FieldReport> = d.kinds.iter().map(|&k| FieldReport::new(k)).collect();
     let mut gv = vec![None; fields.len()];
     let mut dv = vec![None; d.kinds.len()];
     let mut bad = vec![false; d.kinds.len()];
@@ -372,28 +345,7 @@ pub fn verify_from(
         let mut any = false;
         for (j, r) in reports.iter_mut().enumerate() {
             let e = gv[at[j]].expect("golden values are known");
-            bad[j] = match dv[j] {
-                None => {
-                    r.unknown += 1;
-                    true
-                }
-                Some(got) if r.kind.is_input() => got != e,
-                Some(got) => {
-                    let diff = got as i128 - e as i128;
-                    r.max_abs_diff = r.max_abs_diff.max(diff.unsigned_abs());
-                    if diff < -(span as i128) {
-                        r.beyond.0 += 1;
-                    } else if diff > span as i128 {
-                        r.beyond.1 += 1;
-                    } else {
-                        *r.histogram.entry(diff as i64).or_default() += 1;
-                    }
-                    if diff != 0 && diff.abs() <= k {
-                        r.within_tolerance += 1;
-                    }
-                    diff.abs() > k
-                }
-            };
+            bad[j] = r.count(e, dv[j], span, k);
             any |= bad[j];
         }
         if !any {
@@ -401,37 +353,10 @@ pub fn verify_from(
         }
         mismatches += 1;
         let line = listing(v, ln, &layout, &inputs, &gv, &at, &dv, &bad, k > 0);
-        for (r, _) in reports.iter_mut().zip(&bad).filter(|(_, b)| **b) {
-            r.mismatches += 1;
-            if r.first.len() < MAX_LISTED {
-                r.first.push(line.clone());
-            }
-        }
-        if listed.len() < MAX_LISTED {
-            listed.push(line);
-        }
-    }
-    if let Some(ln) = d.next(&mut dv)? {
-        return Err(Error::Invalid(format!(
-            "{what}: more vectors than the golden set's {} (line {ln} is the first extra one)",
-            m.count
-        )));
-    }
-    if g.next(&mut gv)?.is_some() {
-        return Err(Error::Invalid(format!(
-            "{gwhat}: more than the manifest's {} vectors",
-            m.count
-        )));
+        record(&mut reports, &bad, &mut listed, line);
     }
     let dformat = d.format;
-    drop(d);
-    let gsha = super::manifest::sha_hex(g.into_lines().into_inner().into_inner().h);
-    if gsha != m.data.sha256 {
-        return Err(Error::Invalid(format!(
-            "{gwhat}: SHA-256 {gsha} is not the manifest's {} (the golden set is damaged; regenerate it)",
-            m.data.sha256
-        )));
-    }
+    check_ends(&m, g, d, &gwhat, what, &mut gv, &mut dv)?;
     Ok(VerifyReport {
         set: m.config.name.clone(),
         golden: gwhat,
@@ -444,6 +369,130 @@ pub fn verify_from(
         span,
         fields: reports,
     })
+}
+
+/// Refuse a `--fields` choice (other than `Auto`) for a DUT file that is not hex (csv and
+/// jsonl name their fields `kinds` themselves).
+fn check_fields_option(
+    fields: DutFields,
+    format: VecFormat,
+    kinds: &[FieldKind],
+    what: &str,
+) -> Result<()> {
+    if fields != DutFields::Auto && format != VecFormat::Readmemh {
+        return Err(Error::Invalid(format!(
+            "{what}: fields {:?} are for a hex DUT file; this one is {} and names its fields ({})",
+            fields,
+            format,
+            names(kinds)
+        )));
+    }
+    Ok(())
+}
+
+/// The index in `layout`'s fields of each of the DUT's fields `kinds`.
+fn positions(layout: &Layout, kinds: &[FieldKind]) -> Vec<usize> {
+    let fields = layout.fields();
+    kinds
+        .iter()
+        .map(|k| {
+            fields
+                .iter()
+                .position(|f| f.kind == *k)
+                .expect("a layout field")
+        })
+        .collect()
+}
+
+/// After the set's last vector: refuse a DUT file or golden data with more vectors, and
+/// golden data whose SHA-256 is not the manifest's.
+fn check_ends<G: Read, D: std::io::BufRead>(
+    m: &Manifest,
+    mut g: VecLines<std::io::BufReader<Hashing<G>>>,
+    mut d: VecLines<D>,
+    gwhat: &str,
+    what: &str,
+    gv: &mut [Option<u64>],
+    dv: &mut [Option<u64>],
+) -> Result<()> {
+    if let Some(ln) = d.next(dv)? {
+        return Err(Error::Invalid(format!(
+            "{what}: more vectors than the golden set's {} (line {ln} is the first extra one)",
+            m.count
+        )));
+    }
+    if g.next(gv)?.is_some() {
+        return Err(Error::Invalid(format!(
+            "{gwhat}: more than the manifest's {} vectors",
+            m.count
+        )));
+    }
+    drop(d);
+    let gsha = super::manifest::sha_hex(g.into_lines().into_inner().into_inner().h);
+    if gsha != m.data.sha256 {
+        return Err(Error::Invalid(format!(
+            "{gwhat}: SHA-256 {gsha} is not the manifest's {} (the golden set is damaged; regenerate it)",
+            m.data.sha256
+        )));
+    }
+    Ok(())
+}
+
+impl FieldReport {
+    /// An empty report for the field `kind`.
+    fn new(kind: FieldKind) -> FieldReport {
+        FieldReport {
+            kind,
+            mismatches: 0,
+            unknown: 0,
+            within_tolerance: 0,
+            histogram: BTreeMap::new(),
+            beyond: (0, 0),
+            max_abs_diff: 0,
+            first: Vec::new(),
+        }
+    }
+
+    /// Count one vector's DUT value `got` against the golden `e` (histogram within ±`span`,
+    /// tolerance `k` LSB for a result field, exact for an input); true when it is a mismatch.
+    fn count(&mut self, e: u64, got: Option<u64>, span: u64, k: i128) -> bool {
+        match got {
+            None => {
+                self.unknown += 1;
+                true
+            }
+            Some(got) if self.kind.is_input() => got != e,
+            Some(got) => {
+                let diff = got as i128 - e as i128;
+                self.max_abs_diff = self.max_abs_diff.max(diff.unsigned_abs());
+                if diff < -(span as i128) {
+                    self.beyond.0 += 1;
+                } else if diff > span as i128 {
+                    self.beyond.1 += 1;
+                } else {
+                    *self.histogram.entry(diff as i64).or_default() += 1;
+                }
+                if diff != 0 && diff.abs() <= k {
+                    self.within_tolerance += 1;
+                }
+                diff.abs() > k
+            }
+        }
+    }
+}
+
+/// Record a mismatching vector's listing `line`: counted on each field flagged in `bad`,
+/// kept (up to [`MAX_LISTED`]) in those fields' and the report's lists.
+fn record(reports: &mut [FieldReport], bad: &[bool], listed: &mut Vec<String>, line: String) {
+    for (r, _) in reports.iter_mut().zip(bad).filter(|(_, b)| **b) {
+        r.mismatches += 1;
+        if r.first.len() < MAX_LISTED {
+            r.first.push(line.clone());
+        }
+    }
+    if listed.len() < MAX_LISTED {
+        listed.push(line);
+    }
 }
 
 /// The names of fields, `a, b, c`.
@@ -495,219 +544,4 @@ fn listing(
         got.join(" "),
         exp.join(" ")
     )
-}
-
-impl VerifyReport {
-    /// True when no vector differs.
-    pub fn passed(&self) -> bool {
-        self.mismatches == 0
-    }
-
-    /// The compared fields, `lobe, out`.
-    pub fn field_names(&self) -> String {
-        names(&self.fields.iter().map(|f| f.kind).collect::<Vec<_>>())
-    }
-
-    /// One line per result field: its differences in LSB (DUT − golden), e.g.
-    /// `out: DUT − golden in LSB: -1: 3, 0: 15994, +1: 3` (then beyond ±span and unknowns).
-    pub fn histogram_lines(&self) -> Vec<String> {
-        self.fields
-            .iter()
-            .filter(|f| !f.kind.is_input())
-            .map(|f| {
-                let mut parts: Vec<String> = Vec::new();
-                if f.beyond.0 > 0 {
-                    parts.push(format!("< -{}: {}", self.span, f.beyond.0));
-                }
-                parts.extend(f.histogram.iter().map(|(d, c)| {
-                    if *d > 0 {
-                        format!("+{d}: {c}")
-                    } else {
-                        format!("{d}: {c}")
-                    }
-                }));
-                if f.beyond.1 > 0 {
-                    parts.push(format!("> +{}: {}", self.span, f.beyond.1));
-                }
-                if f.unknown > 0 {
-                    parts.push(format!("X: {}", f.unknown));
-                }
-                format!(
-                    "{}: DUT - golden in LSB: {} (max |difference| {})",
-                    f.kind,
-                    parts.join(", "),
-                    f.max_abs_diff
-                )
-            })
-            .collect()
-    }
-
-    /// The summary line: `N vectors, M mismatches; ...`.
-    pub fn summary(&self) -> String {
-        let tol = if self.tolerance_lsb == 0 {
-            "exactly".to_string()
-        } else {
-            let within: u64 = self.fields.iter().map(|f| f.within_tolerance).sum();
-            format!(
-                "within ±{} LSB ({within} differing values accepted)",
-                self.tolerance_lsb
-            )
-        };
-        format!(
-            "{} vectors, {} mismatches; compared {} {tol}; golden {}, DUT {}; vectors are numbered from 1 in file order",
-            self.vectors,
-            self.mismatches,
-            self.field_names(),
-            self.formats.0,
-            self.formats.1
-        )
-    }
-
-    /// The outcome as JSON: the set, files, formats, counts, tolerance and per field its
-    /// mismatches, unknowns, accepted differences, histogram and first mismatches.
-    pub fn to_json(&self) -> serde_json::Value {
-        let fields: Vec<serde_json::Value> = self
-            .fields
-            .iter()
-            .map(|f| {
-                let hist: Vec<serde_json::Value> = f
-                    .histogram
-                    .iter()
-                    .map(|(d, c)| serde_json::json!({"diff_lsb": d, "count": c}))
-                    .collect();
-                serde_json::json!({
-                    "name": f.kind.to_string(),
-                    "input": f.kind.is_input(),
-                    "mismatches": f.mismatches,
-                    "unknown": f.unknown,
-                    "within_tolerance": f.within_tolerance,
-                    "histogram": hist,
-                    "below_span": f.beyond.0,
-                    "above_span": f.beyond.1,
-                    "max_abs_diff_lsb": f.max_abs_diff as u64,
-                    "first_mismatches": f.first,
-                })
-            })
-            .collect();
-        serde_json::json!({
-            "set": self.set,
-            "golden": self.golden,
-            "dut": self.dut,
-            "golden_format": self.formats.0,
-            "dut_format": self.formats.1,
-            "vectors": self.vectors,
-            "mismatches": self.mismatches,
-            "passed": self.passed(),
-            "tolerance_lsb": self.tolerance_lsb,
-            "histogram_span_lsb": self.span,
-            "numbering": "vectors from 1 in file order",
-            "fields": fields,
-            "first_mismatches": self.listed,
-        })
-    }
-
-    /// The outcome as JUnit XML: one test suite for the set, one test case per compared
-    /// field, failed when any vector differs on it, its failure listing the first
-    /// mismatches.
-    pub fn to_junit(&self) -> String {
-        let failures = self.fields.iter().filter(|f| f.mismatches > 0).count();
-        let mut x = String::from("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n");
-        let suite = xml_escape(&format!("glint verify {}", self.set));
-        let _ = writeln!(
-            x,
-            "<testsuites name=\"glint verify\" tests=\"{}\" failures=\"{failures}\" errors=\"0\">",
-            self.fields.len()
-        );
-        let _ = writeln!(
-            x,
-            "  <testsuite name=\"{suite}\" tests=\"{}\" failures=\"{failures}\" errors=\"0\" skipped=\"0\">",
-            self.fields.len()
-        );
-        x.push_str("    <properties>\n");
-        for (k, v) in [
-            ("golden", self.golden.clone()),
-            ("dut", self.dut.clone()),
-            ("vectors", self.vectors.to_string()),
-            ("tolerance_lsb", self.tolerance_lsb.to_string()),
-            ("numbering", "vectors from 1 in file order".to_string()),
-        ] {
-            let _ = writeln!(
-                x,
-                "      <property name=\"{k}\" value=\"{}\"/>",
-                xml_escape(&v)
-            );
-        }
-        x.push_str("    </properties>\n");
-        let hist = self.histogram_lines();
-        for f in &self.fields {
-            let name = xml_escape(&format!("field {}", f.kind));
-            let class = xml_escape(&format!("glint.verify.{}", self.set));
-            let _ = write!(x, "    <testcase classname=\"{class}\" name=\"{name}\"");
-            let h = hist
-                .iter()
-                .find(|l| l.starts_with(&format!("{}: ", f.kind)))
-                .cloned()
-                .unwrap_or_default();
-            if f.mismatches == 0 {
-                let _ = writeln!(
-                    x,
-                    ">\n      <system-out>{} vectors match{}</system-out>\n    </testcase>",
-                    self.vectors,
-                    if h.is_empty() {
-                        String::new()
-                    } else {
-                        xml_escape(&format!("; {h}"))
-                    }
-                );
-                continue;
-            }
-            let msg = format!(
-                "{} of {} vectors differ on {} ({})",
-                f.mismatches,
-                self.vectors,
-                f.kind,
-                if self.tolerance_lsb == 0 {
-                    "exact".to_string()
-                } else {
-                    format!("beyond {} LSB", self.tolerance_lsb)
-                }
-            );
-            let mut body = f.first.join("\n");
-            if f.mismatches as usize > f.first.len() {
-                let _ = write!(
-                    body,
-                    "\n... and {} more",
-                    f.mismatches as usize - f.first.len()
-                );
-            }
-            if !h.is_empty() {
-                let _ = write!(body, "\n{h}");
-            }
-            let _ = writeln!(
-                x,
-                ">\n      <failure type=\"mismatch\" message=\"{}\">{}</failure>\n    </testcase>",
-                xml_escape(&msg),
-                xml_escape(&body)
-            );
-        }
-        x.push_str("  </testsuite>\n</testsuites>\n");
-        x
-    }
-}
-
-/// Text for an XML attribute or element.
-fn xml_escape(s: &str) -> String {
-    let mut o = String::with_capacity(s.len());
-    for c in s.chars() {
-        match c {
-            '&' => o.push_str("&amp;"),
-            '<' => o.push_str("&lt;"),
-            '>' => o.push_str("&gt;"),
-            '"' => o.push_str("&quot;"),
-            '\'' => o.push_str("&apos;"),
-            c if (c as u32) < 0x20 && c != '\n' && c != '\t' => {}
-            c => o.push(c),
-        }
-    }
-    o
 }
