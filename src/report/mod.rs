@@ -25,7 +25,7 @@ use crate::format::Round;
 use crate::io::commit::FileSet;
 use crate::kernel::Kernel;
 use crate::reference::Model;
-use crate::sweep::{Mode, State, Stats};
+use crate::sweep::{ConfigRun, Mode, State, Stats};
 use serde::Serialize;
 use std::collections::BTreeMap;
 use std::path::Path;
@@ -418,78 +418,91 @@ pub fn config_arg(c: &Config) -> String {
     }
 }
 
+/// The report row of one swept config: its error metrics against cs_16 and cos^n, the
+/// bound, the albedo over n and the attribution at the lobe's worst input.
+fn config_report(state: &State, run: &ConfigRun, timing: bool) -> crate::Result<ConfigReport> {
+    let p = Pipeline::new(&run.config)?;
+    let a = &run.acc;
+    let (lf, of) = (p.lobe_format().frac, p.out_format().frac);
+    let nlf = p.nl.as_ref().map_or(0, |s| s.input_frac);
+    let ca = config_arg(&run.config);
+    let vs_cs16 = Metrics::new(&a.lobe_cs16, lf, nlf, &ca);
+    let bound = p.lobe_error_bound();
+    let measured = vs_cs16.max_abs;
+    let albedo: Vec<f64> = (state.spec.n_lo..=state.spec.n_hi)
+        .map(|n| albedo_of_sum(&p, a.albedo_sum[(n - N_MIN) as usize]))
+        .collect();
+    let has_coef = p.coef.is_some();
+    let (amax, amax_n, amin) = albedo_extremes(&albedo, state.spec.n_lo);
+    // attribute at the lobe's worst input: the lobe's max error is the report's headline
+    let worst = a.lobe_cs16.argmax.or(a.out_cs16.argmax);
+    Ok(ConfigReport {
+        name: run.config.name.clone(),
+        config: run.config.clone(),
+        width: run.config.input.frac,
+        rounding: rounding_label(&run.config),
+        samples: a.lobe_cs16.count,
+        exhaustive: run.mode == Mode::Exhaustive,
+        estimated: run.mode != Mode::Exhaustive,
+        effective_bits_cs16: -vs_cs16.max_abs.log2(),
+        effective_bits_cos_n: -a.lobe_cos_n.max_lsb.log2() + lf as f64,
+        hw: None,
+        faithful_fraction: vs_cs16.faithful_fraction,
+        exact_fraction: vs_cs16.exact_fraction,
+        vs_cos_n: Metrics::new(&a.lobe_cos_n, lf, nlf, &ca),
+        output: Pair {
+            vs_cs16: Metrics::new(&a.out_cs16, of, nlf, &ca),
+            vs_cos_n: Metrics::new(&a.out_cos_n, of, nlf, &ca),
+        },
+        vs_cs16,
+        monotonic_violations: a.lobe_decreases,
+        exact_checked: run.exact_checked,
+        output_monotonic_violations: a.out_decreases,
+        monotonic_pairs: a.pairs,
+        bound,
+        bound_ratio: if measured > 0.0 {
+            bound / measured
+        } else {
+            f64::INFINITY
+        },
+        bound_loose: bound > LOOSE_FACTOR * measured,
+        bound_holds: measured <= bound,
+        ns_per_sample: if timing { ns_per_sample(&p) } else { 0.0 },
+        max_albedo: has_coef.then_some(amax),
+        max_albedo_n: has_coef.then_some(amax_n),
+        min_albedo: has_coef.then_some(amin),
+        albedo_over_1: if has_coef {
+            albedo.iter().filter(|&&v| v > 1.0).count() as u32
+        } else {
+            0
+        },
+        albedo: if has_coef { albedo } else { vec![] },
+        attribution: worst.and_then(|w| attribution::attribution(&p, w.n, w.x)),
+        varied: BTreeMap::new(),
+    })
+}
+
+/// The max albedo, the first n (counting from `n_lo`) where it occurs, and the min albedo.
+fn albedo_extremes(albedo: &[f64], n_lo: u16) -> (f64, u16, f64) {
+    let (mut amax, mut amax_n, mut amin) = (f64::NEG_INFINITY, 0, f64::INFINITY);
+    for (i, &v) in albedo.iter().enumerate() {
+        if v > amax {
+            amax = v;
+            amax_n = n_lo + i as u16;
+        }
+        amin = amin.min(v);
+    }
+    (amax, amax_n, amin)
+}
+
 /// Derive the report of a (merged) sweep state. `timing` measures `ns_per_sample` (set it to
 /// false for reproducible output; the field is then 0).
 pub fn build(state: &State, timing: bool) -> crate::Result<Report> {
-    let mut configs = vec![];
-    for run in &state.configs {
-        let p = Pipeline::new(&run.config)?;
-        let a = &run.acc;
-        let (lf, of) = (p.lobe_format().frac, p.out_format().frac);
-        let nlf = p.nl.as_ref().map_or(0, |s| s.input_frac);
-        let ca = config_arg(&run.config);
-        let vs_cs16 = Metrics::new(&a.lobe_cs16, lf, nlf, &ca);
-        let bound = p.lobe_error_bound();
-        let measured = vs_cs16.max_abs;
-        let albedo: Vec<f64> = (state.spec.n_lo..=state.spec.n_hi)
-            .map(|n| albedo_of_sum(&p, a.albedo_sum[(n - N_MIN) as usize]))
-            .collect();
-        let has_coef = p.coef.is_some();
-        let (mut amax, mut amax_n, mut amin) = (f64::NEG_INFINITY, 0, f64::INFINITY);
-        for (i, &v) in albedo.iter().enumerate() {
-            if v > amax {
-                amax = v;
-                amax_n = state.spec.n_lo + i as u16;
-            }
-            amin = amin.min(v);
-        }
-        // attribute at the lobe's worst input: the lobe's max error is the report's headline
-        let worst = a.lobe_cs16.argmax.or(a.out_cs16.argmax);
-        configs.push(ConfigReport {
-            name: run.config.name.clone(),
-            config: run.config.clone(),
-            width: run.config.input.frac,
-            rounding: rounding_label(&run.config),
-            samples: a.lobe_cs16.count,
-            exhaustive: run.mode == Mode::Exhaustive,
-            estimated: run.mode != Mode::Exhaustive,
-            effective_bits_cs16: -vs_cs16.max_abs.log2(),
-            effective_bits_cos_n: -a.lobe_cos_n.max_lsb.log2() + lf as f64,
-            hw: None,
-            faithful_fraction: vs_cs16.faithful_fraction,
-            exact_fraction: vs_cs16.exact_fraction,
-            vs_cos_n: Metrics::new(&a.lobe_cos_n, lf, nlf, &ca),
-            output: Pair {
-                vs_cs16: Metrics::new(&a.out_cs16, of, nlf, &ca),
-                vs_cos_n: Metrics::new(&a.out_cos_n, of, nlf, &ca),
-            },
-            vs_cs16,
-            monotonic_violations: a.lobe_decreases,
-            exact_checked: run.exact_checked,
-            output_monotonic_violations: a.out_decreases,
-            monotonic_pairs: a.pairs,
-            bound,
-            bound_ratio: if measured > 0.0 {
-                bound / measured
-            } else {
-                f64::INFINITY
-            },
-            bound_loose: bound > LOOSE_FACTOR * measured,
-            bound_holds: measured <= bound,
-            ns_per_sample: if timing { ns_per_sample(&p) } else { 0.0 },
-            max_albedo: has_coef.then_some(amax),
-            max_albedo_n: has_coef.then_some(amax_n),
-            min_albedo: has_coef.then_some(amin),
-            albedo_over_1: if has_coef {
-                albedo.iter().filter(|&&v| v > 1.0).count() as u32
-            } else {
-                0
-            },
-            albedo: if has_coef { albedo } else { vec![] },
-            attribution: worst.and_then(|w| attribution::attribution(&p, w.n, w.x)),
-            varied: BTreeMap::new(),
-        });
-    }
+    let mut configs = state
+        .configs
+        .iter()
+        .map(|run| config_report(state, run, timing))
+        .collect::<crate::Result<Vec<_>>>()?;
     let rows: Vec<(&Config, u32, &str)> = configs
         .iter()
         .map(|c| (&c.config, c.width, c.rounding.as_str()))
