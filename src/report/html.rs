@@ -78,6 +78,58 @@ fn is_separator(line: &str) -> bool {
     t.starts_with('|') && t.chars().all(|c| matches!(c, '|' | '-' | ':' | ' '))
 }
 
+/// A pipe table starting at `lines[i]` as an HTML table (the first row as headers, separator
+/// rows skipped); returns the index of the first line after it.
+fn table(lines: &[&str], mut i: usize, s: &mut String) -> usize {
+    s.push_str("<table>\n");
+    let mut row = 0;
+    while i < lines.len() && lines[i].trim().starts_with('|') {
+        if !is_separator(lines[i]) {
+            let tag = if row == 0 { "th" } else { "td" };
+            s.push_str("<tr>");
+            for c in cells(lines[i]) {
+                let _ = write!(s, "<{tag}>{}</{tag}>", inline(&c));
+            }
+            s.push_str("</tr>\n");
+            row += 1;
+        }
+        i += 1;
+    }
+    s.push_str("</table>\n");
+    i
+}
+
+/// A bullet list whose first item `first` is on `lines[i]` (continuation lines join their
+/// item) as an HTML list; returns the index of the first line after it.
+fn list(lines: &[&str], mut i: usize, first: &str, s: &mut String) -> usize {
+    s.push_str("<ul>\n");
+    let mut item = first.to_string();
+    i += 1;
+    loop {
+        let next = lines.get(i).map(|l| l.trim());
+        match next {
+            Some(n) if n.starts_with("- ") || n.is_empty() => {
+                let _ = writeln!(s, "<li>{}</li>", inline(&item));
+                if n.is_empty() {
+                    break;
+                }
+                item = n[2..].to_string();
+            }
+            Some(n) if !n.starts_with('#') && !n.starts_with('|') => {
+                item.push(' ');
+                item.push_str(n);
+            }
+            _ => {
+                let _ = writeln!(s, "<li>{}</li>", inline(&item));
+                break;
+            }
+        }
+        i += 1;
+    }
+    s.push_str("</ul>\n");
+    i
+}
+
 /// Markdown (the subset report.md and paper.md use) to HTML; headings move down `shift`
 /// levels (at most `<h6>`).
 pub(super) fn markdown(md: &str, shift: usize) -> String {
@@ -104,47 +156,9 @@ pub(super) fn markdown(md: &str, shift: usize) -> String {
             let _ = writeln!(s, "<h{h}>{}</h{h}>", inline(t[level..].trim()));
             i += 1;
         } else if t.starts_with('|') {
-            s.push_str("<table>\n");
-            let mut row = 0;
-            while i < lines.len() && lines[i].trim().starts_with('|') {
-                if !is_separator(lines[i]) {
-                    let tag = if row == 0 { "th" } else { "td" };
-                    s.push_str("<tr>");
-                    for c in cells(lines[i]) {
-                        let _ = write!(s, "<{tag}>{}</{tag}>", inline(&c));
-                    }
-                    s.push_str("</tr>\n");
-                    row += 1;
-                }
-                i += 1;
-            }
-            s.push_str("</table>\n");
+            i = table(&lines, i, &mut s);
         } else if let Some(first) = t.strip_prefix("- ") {
-            s.push_str("<ul>\n");
-            let mut item = first.to_string();
-            i += 1;
-            loop {
-                let next = lines.get(i).map(|l| l.trim());
-                match next {
-                    Some(n) if n.starts_with("- ") || n.is_empty() => {
-                        let _ = writeln!(s, "<li>{}</li>", inline(&item));
-                        if n.is_empty() {
-                            break;
-                        }
-                        item = n[2..].to_string();
-                    }
-                    Some(n) if !n.starts_with('#') && !n.starts_with('|') => {
-                        item.push(' ');
-                        item.push_str(n);
-                    }
-                    _ => {
-                        let _ = writeln!(s, "<li>{}</li>", inline(&item));
-                        break;
-                    }
-                }
-                i += 1;
-            }
-            s.push_str("</ul>\n");
+            i = list(&lines, i, first, &mut s);
         } else {
             let mut para = vec![t];
             i += 1;
