@@ -1,6 +1,7 @@
 //! Co-simulation: golden vectors from `glint vectors` through the hand-written RTL in
 //! `hdl_ref/` under Icarus Verilog (100 000 vectors per config) and Verilator (1 000 000 per
-//! config and pipelining setting), with the testbench parameters taken from the manifest plus
+//! config and pipelining setting) — q8, q12, q16, q24, `vectors/mixed` and
+//! `vectors/truncated` (all four squarers truncated, with each kind of compensation) — with the testbench parameters taken from the manifest plus
 //! one of the pipelining settings below; and the truncated-squarer self-test
 //! (`hdl_ref/tb_tsquare.v`). Skipped with an install hint when a simulator is missing, unless
 //! the environment variable `CI` is set (then a missing simulator is a failure).
@@ -17,8 +18,8 @@ const VERILATOR_COUNT: u64 = 1_000_000;
 /// stages than adder levels (the surplus delays the block outputs), and the ECP5 DSP path
 /// (`glint hw --pipe dsp`: MULT18X18D instantiated, simulated with the model
 /// hdl_ref/sim_mult18x18d.v). Verilator runs every setting for every config; Icarus, being
-/// slower, one setting per config (rotating: five settings, five configs, so each setting is
-/// simulated by both).
+/// slower, one setting per config (rotating over the configs, so each setting is simulated by
+/// both).
 const SETTINGS: [(&str, &[&str]); 5] = [
     ("default", &[]),
     (
@@ -209,17 +210,19 @@ fn cosim_one(index: usize, config: &str, tmp: &Path) -> Vec<String> {
 }
 
 #[test]
-fn five_configs_match_the_rtl_under_icarus_and_verilator() {
+fn six_configs_match_the_rtl_under_icarus_and_verilator() {
     if !simulators_present() {
         return;
     }
     let mixed = root().join("vectors/mixed.config.json");
+    let truncated = root().join("vectors/truncated.config.json");
     let configs = [
         "q8".to_string(),
         "q12".into(),
         "q16".into(),
         "q24".into(),
         mixed.display().to_string(),
+        truncated.display().to_string(),
     ];
     let tmp = tempfile::tempdir().unwrap();
     // Two workers share the configs (the machine is assumed to have about two cores).

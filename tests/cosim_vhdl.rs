@@ -1,5 +1,6 @@
 //! Co-simulation of the VHDL-2008 reference in `hdl_ref/vhdl/` under GHDL: golden vectors
-//! from `glint vectors` (100 000 per config for q8, q12, q16, q24, `vectors/mixed` and two
+//! from `glint vectors` (100 000 per config for q8, q12, q16, q24, `vectors/mixed`,
+//! `vectors/truncated` and two
 //! configs that reach wrap and the nl-only output; 20 000 for a 44..48-bit config) and the
 //! committed `vectors/*.hex` sets, run with the testbench generics taken from each manifest
 //! alone (`hdl_ref/vhdl/run_ghdl.sh`); broken DUTs and damaged sets that must fail; the
@@ -187,6 +188,7 @@ fn generated_sets_match_the_vhdl_reference() {
     let tmp = tempfile::tempdir().unwrap();
     let mut jobs: Vec<(String, &str, u64)> = Vec::new();
     let mixed = root().join("vectors/mixed.config.json");
+    let truncated = root().join("vectors/truncated.config.json");
     for (name, text) in [
         ("wrap", WRAP_CONFIG),
         ("nlonly", NLONLY_CONFIG),
@@ -199,6 +201,7 @@ fn generated_sets_match_the_vhdl_reference() {
     }
     // the most expensive first, so that the two workers finish together
     let mut main: Vec<(String, &str, u64)> = vec![
+        (truncated.display().to_string(), "truncated", COUNT),
         ("q24".into(), "q24", COUNT),
         ("q16".into(), "q16", COUNT),
         ("q12".into(), "q12", COUNT),

@@ -226,6 +226,9 @@ fn bad_arguments_and_missing_tools() {
     assert_eq!(err.lines().count(), 1, "{err}");
     let (code, _, err) = common::glint(&["hw", "--config", "q8", "--jobs", "0", "--out", o]);
     assert_eq!(code, 2, "{err}");
+    let (code, _, err) = common::glint(&["hw", "--config", "q8", "--freq", "-5", "--out", o]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("--freq") && err.lines().count() == 1, "{err}");
     // No tool on PATH: one line naming the tool and how to install it.
     let empty = tempfile::tempdir().unwrap();
     for (target, tool, hint) in [

@@ -191,6 +191,24 @@ fn cli_max_error_only_writes_the_exact_maximum() {
         "{stderr}"
     );
     assert!(!bad.exists());
+    // a negative threshold reaches glint's own check (not the argument parser's)
+    let (code, _, stderr) = common::glint(&[
+        "sweep",
+        "--config",
+        "q8",
+        "--max-error-only",
+        "--stop-above",
+        "-1",
+        "--out",
+        bad.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 2);
+    assert!(
+        stderr.contains("--stop-above") && stderr.contains("allowed"),
+        "{stderr}"
+    );
+    assert_eq!(stderr.lines().count(), 1, "{stderr}");
+    assert!(!bad.exists());
     // beyond the automatic exhaustive limit without --exhaustive
     let (code, _, stderr) = common::glint(&[
         "sweep",

@@ -429,7 +429,7 @@ fn committed_sets_regenerate_bit_for_bit() {
     let o = glint(&["check", dir.to_str().unwrap()]);
     let (so, se) = text(&o);
     assert_eq!(o.status.code(), Some(0), "{so}{se}");
-    for set in ["q8", "q12", "q16", "q24", "mixed"] {
+    for set in ["q8", "q12", "q16", "q24", "mixed", "truncated"] {
         assert!(
             so.contains(&format!(
                 "ok      {}",

@@ -45,7 +45,7 @@ pub struct HwArgs {
     #[arg(long)]
     seed: Option<u64>,
     /// The clock target handed to nextpnr, MHz (default: iCE40 100, ECP5 150).
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     freq: Option<f64>,
     /// nextpnr placer seeds per config (1 ..= K, one netlist): Fmax is their median, each
     /// seed's Fmax is listed too (for benchmarks; the report uses one seed).

@@ -49,7 +49,7 @@ pub struct SweepArgs {
     stat: Option<String>,
     /// With --max-error-only: stop as soon as some sample's exact |error| exceeds this many
     /// LSBs.
-    #[arg(long, requires = "max_error_only")]
+    #[arg(long, requires = "max_error_only", allow_hyphen_values = true)]
     stop_above: Option<f64>,
     /// Output directory.
     #[arg(long)]

@@ -38,5 +38,5 @@ pub use labels::{MaterialError, ObjectStats};
 pub use output::{
     heat, outputs, outputs_scaled, srgb8, tone_map, ChannelError, Comparison, Outputs, Rgb8, Stats,
 };
-pub use render::{render, weight_channel, ObjectRef, Render, NO_OBJECT};
+pub use render::{checked_weight_channel, render, weight_channel, ObjectRef, Render, NO_OBJECT};
 pub use stream::{render_to, BAND_PIXELS};

@@ -15,7 +15,7 @@ use super::counts::{MaterialCounts, StageCounts};
 use super::format::{Material, Object, Scene, Vec3};
 use super::geometry::{dot, hit, light_at, normal_at, scale, Rays};
 use crate::datapath::{coef_f64, Config, Pipeline, Requant};
-use crate::error::Result;
+use crate::error::{Error, Result};
 use crate::format::Round;
 use crate::kernel::Kernel;
 use crate::reference::{cos_n, cs16, lobe_cosine, Model};
@@ -72,10 +72,29 @@ fn code(v: f64, frac: u32) -> u128 {
     (v * (frac as f64).exp2()).round_ties_even() as u128
 }
 
+/// [`weight_channel`], or `None` when the weight's code or its product with `out` does not
+/// fit 128 bits (a weight near 2^(128 − 2·f_out) or above: only a point light almost on a
+/// surface with a huge intensity, at wide outputs).
+///
+/// ```
+/// use glint::scene::checked_weight_channel;
+/// assert_eq!(checked_weight_channel(128, 0.25, 8), Some(32));
+/// assert_eq!(checked_weight_channel(1 << 60, 1e25, 48), None);
+/// ```
+pub fn checked_weight_channel(out: u128, w: f64, f_out: u32) -> Option<u128> {
+    let c = (w * (f_out as f64).exp2()).round_ties_even();
+    if c.is_nan() || c >= 2f64.powi(128) {
+        return None;
+    }
+    let p = out.checked_mul(c as u128)?;
+    Some(Requant::new(2 * f_out, f_out, Round::HalfEven).apply(p))
+}
+
 /// The per-channel weighting of one datapath output: `w = ks_c · E_c` (f64) is quantized to the
 /// output's fraction bits `f_out` (round to nearest, ties to even), multiplied exactly with the
 /// output raw value and the product rounded back to `f_out` bits (nearest, ties to even). The
-/// result has `f_out` fraction bits.
+/// result has `f_out` fraction bits. Panics when the product does not fit 128 bits (see
+/// [`checked_weight_channel`], which the renderer uses).
 ///
 /// ```
 /// use glint::scene::weight_channel;
@@ -83,7 +102,7 @@ fn code(v: f64, frac: u32) -> u128 {
 /// assert_eq!(weight_channel(128, 0.25, 8), 32);
 /// ```
 pub fn weight_channel(out: u128, w: f64, f_out: u32) -> u128 {
-    Requant::new(2 * f_out, f_out, Round::HalfEven).apply(out * code(w, f_out))
+    checked_weight_channel(out, w, f_out).expect("weight_channel: product over 128 bits")
 }
 
 /// The pipeline of one material and what shading with it needs.
@@ -245,7 +264,12 @@ impl<'a> Renderer<'a> {
 
     /// Rows `y0..y1` (row-major), rendered in parallel tiles of [`TILE_ROWS`] rows;
     /// `progress(rows)` is called as tiles finish (from worker threads).
-    pub(super) fn rows(&self, y0: usize, y1: usize, progress: &(dyn Fn(u64) + Sync)) -> Band {
+    pub(super) fn rows(
+        &self,
+        y0: usize,
+        y1: usize,
+        progress: &(dyn Fn(u64) + Sync),
+    ) -> Result<Band> {
         let tiles: Vec<Tile> = (y0..y1)
             .step_by(TILE_ROWS)
             .collect::<Vec<_>>()
@@ -256,7 +280,7 @@ impl<'a> Renderer<'a> {
                 progress((t1 - t0) as u64);
                 t
             })
-            .collect();
+            .collect::<Result<_>>()?;
         let np = (y1 - y0) * self.rays.width;
         let mut b = Band {
             img: Images {
@@ -278,7 +302,7 @@ impl<'a> Renderer<'a> {
                 a.add(t);
             }
         }
-        b
+        Ok(b)
     }
 
     /// Per object, in scene order, its kind and material.
@@ -334,7 +358,7 @@ pub(super) struct Band {
 /// `progress(rows)` is called as rows finish (from worker threads).
 pub fn render(scene: &Scene, progress: &(dyn Fn(u64) + Sync)) -> Result<Render> {
     let rd = Renderer::new(scene)?;
-    let b = rd.rows(0, rd.height(), progress);
+    let b = rd.rows(0, rd.height(), progress)?;
     let mut materials = rd.counts();
     add_counts(&mut materials, &b.tally);
     Ok(Render {
@@ -352,7 +376,7 @@ pub fn render(scene: &Scene, progress: &(dyn Fn(u64) + Sync)) -> Result<Render> 
 
 /// Rows `y0..y1`: every pixel shaded in f64 and its datapath samples gathered per material,
 /// then each material's samples through its kernel.
-fn render_tile(scene: &Scene, mats: &[Mat], rays: &Rays, y0: usize, y1: usize) -> Tile {
+fn render_tile(scene: &Scene, mats: &[Mat], rays: &Rays, y0: usize, y1: usize) -> Result<Tile> {
     let w = rays.width;
     let np = (y1 - y0) * w;
     let mut t = Tile {
@@ -372,10 +396,23 @@ fn render_tile(scene: &Scene, mats: &[Mat], rays: &Rays, y0: usize, y1: usize) -
             shade_pixel(scene, mats, rays, (x, y), pix, &mut t, &mut gathers);
         }
     }
-    for ((m, g), tally) in mats.iter().zip(&gathers).zip(&mut t.tally) {
-        evaluate(m, g, &mut t.img.fixed, &mut tally.stages);
+    for (((m, g), tally), mf) in mats
+        .iter()
+        .zip(&gathers)
+        .zip(&mut t.tally)
+        .zip(&scene.file.materials)
+    {
+        evaluate(m, g, &mut t.img.fixed, &mut tally.stages).map_err(|(pix, w)| {
+            let (x, y) = (pix % rays.width, y0 + pix / rays.width);
+            Error::Input(format!(
+                "scene: material '{}' at pixel ({x}, {y}): the channel weight {w:e} (ks × irradiance) \
+                 times the output does not fit the fixed-point image's 128-bit product at {} \
+                 fraction bits; lower the light's intensity or move it away from the surface",
+                mf.name, m.f_out
+            ))
+        })?;
     }
-    t
+    Ok(t)
 }
 
 /// One pixel: its primary ray's hit (else nothing), the surface facing the eye (a plane is
@@ -491,11 +528,17 @@ fn gather(m: &Mat, lc: f64, nlf: f64, pd: Pending, st: &mut StageCounts, g: &mut
 }
 
 /// One material's gathered samples through its kernel, each channel with a weight > 0
-/// weighted by [`weight_channel`] into the fixed image.
-fn evaluate(m: &Mat, g: &Gather, fixed: &mut [Vec3], st: &mut StageCounts) {
+/// weighted by [`checked_weight_channel`] into the fixed image; `Err((pixel, weight))` at the
+/// first product that does not fit.
+fn evaluate(
+    m: &Mat,
+    g: &Gather,
+    fixed: &mut [Vec3],
+    st: &mut StageCounts,
+) -> std::result::Result<(), (usize, f64)> {
     let k = g.x.len();
     if k == 0 {
-        return;
+        return Ok(());
     }
     let ns = vec![m.n; k];
     let (mut lobe, mut out) = (vec![0; k], vec![0; k]);
@@ -516,8 +559,10 @@ fn evaluate(m: &Mat, g: &Gather, fixed: &mut [Vec3], st: &mut StageCounts) {
         for (px, &w) in fixed[pd.pixel].iter_mut().zip(&pd.w) {
             if w > 0.0 {
                 st.ks += 1;
-                *px += weight_channel(o as u128, w, m.f_out) as f64 * unit;
+                let v = checked_weight_channel(o as u128, w, m.f_out).ok_or((pd.pixel, w))?;
+                *px += v as f64 * unit;
             }
         }
     }
+    Ok(())
 }

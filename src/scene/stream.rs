@@ -52,20 +52,20 @@ struct Pass1 {
     error: f64,
 }
 
-fn pass1(rd: &Renderer, progress: &(dyn Fn(u64) + Sync)) -> Pass1 {
+fn pass1(rd: &Renderer, progress: &(dyn Fn(u64) + Sync)) -> Result<Pass1> {
     let mut p = Pass1 {
         peak: 0.0,
         error: 0.0,
     };
     for (y0, y1) in bands(rd.width(), rd.height()) {
-        let b = rd.rows(y0, y1, progress);
+        let b = rd.rows(y0, y1, progress)?;
         let i = &b.img;
         for ((d, s), f) in i.diffuse.iter().zip(&i.cs16).zip(&i.fixed) {
             p.peak = p.peak.max(peak(d, s));
             p.error = p.error.max(raw_error(f, s));
         }
     }
-    p
+    Ok(p)
 }
 
 /// A PNG being streamed into a staged file.
@@ -139,7 +139,7 @@ pub fn render_to(
     let start = Instant::now();
     let rd = Renderer::new(scene)?;
     let (w, h) = (rd.width(), rd.height());
-    let p1 = pass1(&rd, progress);
+    let p1 = pass1(&rd, progress)?;
     let exposure = scene.file.exposure.unwrap_or(auto_exposure(p1.peak));
     let scale = p1.error * exposure;
     let logs: &[bool] = match error_scale {
@@ -168,7 +168,7 @@ pub fn render_to(
     let (mut dark, mut counts) = (DarkCount::default(), rd.counts());
     let mut regions = Regions::new(&rd.object_refs(), &counts);
     for (y0, y1) in bands(w, h) {
-        let b = rd.rows(y0, y1, progress);
+        let b = rd.rows(y0, y1, progress)?;
         add_counts(&mut counts, &b.tally);
         let i = &b.img;
         for (k, d) in i.diffuse.iter().enumerate() {
