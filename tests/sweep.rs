@@ -197,7 +197,23 @@ fn four_shards_merged_equal_the_unsharded_sweep() {
         let a = serde_json::to_string(&glint::report::build(&merged, false).unwrap()).unwrap();
         let b = serde_json::to_string(&glint::report::build(&whole, false).unwrap()).unwrap();
         assert_eq!(a, b);
-        // missing or duplicated shards are refused
+        // each shard's chunks are one range, and so are the merged ones
+        let total = whole.configs[0].total_chunks;
+        for (k, s) in shards.iter().enumerate() {
+            let r = Shard { k: k as u32, of: 4 }.range(total as usize);
+            assert!(s.configs[0].acc.chunks.is(r.start as u32..r.end as u32));
+        }
+        assert!(merged.configs[0].acc.chunks.is(0..total));
+        // missing or duplicated shards are refused, naming the chunks
+        let q = |k: u32| (k * total / 4, (k + 1) * total / 4);
+        let err = sweep::merge(&[&shards[..1], &shards[2..]].concat())
+            .unwrap_err()
+            .to_string();
+        let (a, b) = q(1);
+        assert!(
+            err.contains(&format!("chunks {a}..{b} are missing")),
+            "{err}"
+        );
         assert!(sweep::merge(&shards[..3]).is_err());
         let dup = vec![
             shards[0].clone(),
@@ -205,7 +221,20 @@ fn four_shards_merged_equal_the_unsharded_sweep() {
             shards[2].clone(),
             shards[3].clone(),
         ];
-        assert!(sweep::merge(&dup).is_err());
+        let err = sweep::merge(&dup).unwrap_err().to_string();
+        let (a, b) = q(0);
+        assert!(
+            err.contains(&format!("shard 0 of 4 repeats chunks {a}..{b}")),
+            "{err}"
+        );
+        // a state written when chunks were listed one by one reads as the same state
+        let mut old = serde_json::to_value(&merged).unwrap();
+        for c in old["configs"].as_array_mut().unwrap() {
+            let n = c["total_chunks"].as_u64().unwrap();
+            c["acc"]["chunks"] = (0..n).collect::<Vec<u64>>().into();
+        }
+        let back: sweep::State = serde_json::from_value(old).unwrap();
+        assert_eq!(back, merged);
     }
 }
 

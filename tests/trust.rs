@@ -383,9 +383,14 @@ fn merge_refuses_malformed_states() {
             "a chunk of another shard",
             |s| {
                 let c = s["configs"][1]["acc"]["chunks"].as_array_mut().unwrap();
-                c.push(15.into());
+                c.push(serde_json::json!([15, 16]));
             },
             "chunks are not chunks",
+        ),
+        (
+            "overlapping chunk ranges",
+            |s| s["configs"][0]["acc"]["chunks"] = serde_json::json!([[0, 8], [4, 9]]),
+            "overlap or precede",
         ),
         (
             "count beyond u64 when added",

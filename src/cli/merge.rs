@@ -23,13 +23,20 @@ pub fn run(a: MergeArgs) -> Result<i32> {
     let t = Instant::now();
     // One state at a time: memory is the merged state and one shard's, whatever the count.
     let mut shards = vec![];
+    let mut seen = std::collections::HashSet::new();
     let mut merger = Merger::new();
     for d in &a.dirs {
         // an interrupted commit into the shard's directory is completed first
         glint::io::commit::settle(d)?;
         let s = State::read(&d.join(STATE_FILE))?;
+        // a repeated shard, or one of another split, is named by `check_shard_set` below
+        // rather than merged (its chunks would overlap)
+        let fits = shards.first().is_none_or(|f: &Shard| f.of == s.shard.of);
+        let new = seen.insert(s.shard.k);
         shards.push(s.shard);
-        merger.add(s)?;
+        if fits && new {
+            merger.add(s)?;
+        }
     }
     check_shard_set(&shards)?;
     let merged = merger.finish()?;

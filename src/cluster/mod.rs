@@ -96,7 +96,7 @@ pub fn calibrate(cfgs: &[Config], spec: &Spec, min: Duration) -> Result<Calibrat
             let k = (of / 2 + r) % of;
             let run: ConfigRun = sweep::run_config(c, spec, Shard { k, of }, &|_| {})?;
             samples += run.acc.lobe_cs16.count;
-            chunks += run.acc.chunks.len() as u64;
+            chunks += run.acc.chunks.len();
             if t0.elapsed() >= min {
                 break 'rounds;
             }

@@ -66,11 +66,13 @@
 //! # Files
 //!
 //! `spec` ([`Mode`], [`Shard`], [`Spec`]), `parse` (the command-line lists), `family`
-//! ([`expand`]), `stats` ([`Stats`]), `state` ([`Acc`], [`ConfigRun`], [`State`], [`merge`]),
+//! ([`expand`]), `stats` ([`Stats`]), `state` ([`Acc`], [`ConfigRun`], [`State`], [`merge`]), `chunkset` (a state's
+//! chunks as ranges: [`ChunkSet`]),
 //! `plan` (the chunk list, the skip and energy plans), `refs` (the f64 cos^n: [`CosPow`]),
 //! `exhaustive` and `sampled` (the chunks), `maxerr` (the lean
 //! max-error-only sweep: [`max_error`]); this file runs them ([`run_config`], [`run`]).
 
+mod chunkset;
 mod exact;
 mod exhaustive;
 mod family;
@@ -84,6 +86,7 @@ mod state;
 mod stats;
 mod work;
 
+pub use chunkset::ChunkSet;
 pub use exact::ExactChecked;
 pub use family::{expand, expand_bases, value_text, vary, Vary, MAX_FAMILY};
 pub use maxerr::{max_error, max_error_on, stat_by_name, MaxError};
@@ -144,18 +147,14 @@ impl Ctx {
     }
 
     /// Run the chunks `range` and merge them.
-    fn run_range(
-        &self,
-        chunks: &[Chunk],
-        range: std::ops::Range<usize>,
-        progress: Progress,
-    ) -> Part {
+    fn run_range(&self, range: std::ops::Range<usize>, progress: Progress) -> Part {
         range
             .into_par_iter()
             .map(|i| {
-                let mut part = self.run_chunk(chunks[i]);
-                part.acc.chunks.push(i as u32);
-                progress(self.chunk_work(&chunks[i]));
+                let chunk = self.chunk(i as u64);
+                let mut part = self.run_chunk(chunk);
+                part.acc.chunks = ChunkSet::from_range(i as u32..i as u32 + 1);
+                progress(self.chunk_work(&chunk));
                 part
             })
             .reduce(Part::default, Part::merge)
@@ -168,7 +167,7 @@ pub fn chunk_count(cfgs: &[Config], spec: &Spec, shard: Shard) -> Result<u64> {
     for c in cfgs {
         let p = Pipeline::new(c)?;
         let ctx = Ctx::new(&p, spec);
-        t += shard.range(ctx.chunks().len()).len() as u64;
+        t += shard.range(ctx.chunk_count() as usize).len() as u64;
     }
     Ok(t)
 }
@@ -180,8 +179,7 @@ pub fn work_total(cfgs: &[Config], spec: &Spec, shard: Shard) -> Result<u64> {
     for c in cfgs {
         let p = Pipeline::new(c)?;
         let ctx = Ctx::new(&p, spec);
-        let chunks = ctx.chunks();
-        t += ctx.work(&chunks, shard.range(chunks.len()));
+        t += ctx.work(shard.range(ctx.chunk_count() as usize));
     }
     Ok(t)
 }
@@ -219,13 +217,20 @@ pub fn run_config_with(
     if plan == SkipPlan::Never {
         ctx.cut.clear();
     }
-    let chunks = ctx.chunks();
-    let range = shard.range(chunks.len());
-    let mut part = ctx.run_range(&chunks, range.clone(), progress);
+    let total = ctx.chunk_count();
+    let total_chunks = u32::try_from(total).map_err(|_| {
+        crate::error::Error::Invalid(format!(
+            "sweep: config {}: {total} chunks (at most {}: an exhaustive sweep reaches about 44 input bits)",
+            cfg.name,
+            u32::MAX
+        ))
+    })?;
+    let range = shard.range(total as usize);
+    let mut part = ctx.run_range(range.clone(), progress);
     if plan == SkipPlan::ForceRerun || !skip_is_exact(&part.acc, part.skip) {
         // a skipped sample might hold a maximum (or the plan was wrong): redo without skipping
         ctx.cut.clear();
-        part = ctx.run_range(&chunks, range, &|_| {});
+        part = ctx.run_range(range, &|_| {});
         part.paths.reran_unskipped = true;
     }
     let a = &mut part.acc;
@@ -241,7 +246,7 @@ pub fn run_config_with(
     Ok(ConfigRun {
         config: p.config().clone(),
         mode: ctx.mode,
-        total_chunks: chunks.len() as u32,
+        total_chunks,
         acc: part.acc,
         paths: part.paths,
         exact_checked,

@@ -6,6 +6,7 @@ use super::state::{Acc, RowPaths};
 use crate::bisect::first_true;
 use crate::datapath::{coef_f64, Pipeline, N_MAX, N_MIN};
 use crate::kernel::Kernel;
+use rayon::prelude::*;
 
 /// Codes per exhaustive chunk.
 pub const BLOCK: u64 = 4096;
@@ -17,7 +18,7 @@ pub const N_GROUP: u16 = 64;
 pub const EXACT_ENERGY_LIMIT: u64 = 1 << 31;
 
 /// A chunk of work.
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub(super) enum Chunk {
     /// Codes `lo..hi` × n in `n_lo..=n_hi`.
     Block {
@@ -243,15 +244,64 @@ impl Ctx {
         }
     }
 
-    pub(super) fn chunks(&self) -> Vec<Chunk> {
+    /// Chunk `i` of [`Ctx::chunk_count`] (computed from the index: nothing is listed, so a
+    /// 32-bit sweep's 16.8 M chunks per config take no memory).
+    pub(super) fn chunk(&self, i: u64) -> Chunk {
+        let codes = self.one + 1;
+        let block = |b: u64| (b * BLOCK, ((b + 1) * BLOCK).min(codes));
         match self.mode {
             Mode::Exhaustive => {
-                let codes = self.one + 1;
-                let mut v = vec![];
+                let groups = ((self.spec.n_hi - self.spec.n_lo) / N_GROUP + 1) as u64;
+                let (lo, hi) = block(i / groups);
+                let n_lo = self.spec.n_lo + (i % groups) as u16 * N_GROUP;
+                Chunk::Block {
+                    lo,
+                    hi,
+                    n_lo,
+                    n_hi: (n_lo + N_GROUP - 1).min(self.spec.n_hi),
+                }
+            }
+            Mode::Sampled { .. } => {
+                let n_count = (self.spec.n_hi - self.spec.n_lo + 1) as u64;
+                if i < n_count {
+                    Chunk::Strata {
+                        n: self.spec.n_lo + i as u16,
+                    }
+                } else if i == n_count {
+                    Chunk::Hard
+                } else {
+                    let first = *self.lit.iter().min().unwrap_or(&codes) / BLOCK;
+                    let (lo, hi) = block(first + i - n_count - 1);
+                    Chunk::Energy { lo, hi }
+                }
+            }
+        }
+    }
+
+    /// Every chunk, in order, as a parallel iterator.
+    pub(super) fn chunks(&self) -> impl IndexedParallelIterator<Item = Chunk> + '_ {
+        (0..self.chunk_count() as usize)
+            .into_par_iter()
+            .map(|i| self.chunk(i as u64))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::datapath::Config;
+
+    /// The chunk list as it was built before chunks were computed from their index: every
+    /// block × n group, block-major; the strata, the hard cases, then the energy blocks.
+    fn listed(ctx: &Ctx) -> Vec<Chunk> {
+        let codes = ctx.one + 1;
+        let mut v = vec![];
+        match ctx.mode {
+            Mode::Exhaustive => {
                 for b in 0..codes.div_ceil(BLOCK) {
-                    let mut n = self.spec.n_lo;
-                    while n <= self.spec.n_hi {
-                        let hi = (n + N_GROUP - 1).min(self.spec.n_hi);
+                    let mut n = ctx.spec.n_lo;
+                    while n <= ctx.spec.n_hi {
+                        let hi = (n + N_GROUP - 1).min(ctx.spec.n_hi);
                         v.push(Chunk::Block {
                             lo: b * BLOCK,
                             hi: ((b + 1) * BLOCK).min(codes),
@@ -261,16 +311,12 @@ impl Ctx {
                         n = hi + 1;
                     }
                 }
-                v
             }
             Mode::Sampled { .. } => {
-                let mut v: Vec<Chunk> = (self.spec.n_lo..=self.spec.n_hi)
-                    .map(|n| Chunk::Strata { n })
-                    .chain(std::iter::once(Chunk::Hard))
-                    .collect();
-                if self.energy_exact {
-                    let codes = self.one + 1;
-                    let lo = *self.lit.iter().min().unwrap_or(&codes);
+                v.extend((ctx.spec.n_lo..=ctx.spec.n_hi).map(|n| Chunk::Strata { n }));
+                v.push(Chunk::Hard);
+                if ctx.energy_exact {
+                    let lo = *ctx.lit.iter().min().unwrap_or(&codes);
                     let mut b = lo / BLOCK;
                     while b * BLOCK < codes {
                         v.push(Chunk::Energy {
@@ -280,19 +326,13 @@ impl Ctx {
                         b += 1;
                     }
                 }
-                v
             }
         }
+        v
     }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use crate::datapath::Config;
 
     #[test]
-    fn the_computed_chunk_count_is_the_listed_one() {
+    fn the_chunks_computed_from_their_index_are_the_listed_ones() {
         for (cfg, mode, n_lo, n_hi) in [
             ("q8", None, 16, 1024),
             ("q8", None, 16, 79),
@@ -318,11 +358,8 @@ mod tests {
                 ..Spec::default()
             };
             let ctx = Ctx::new(&p, &spec);
-            assert_eq!(
-                ctx.chunk_count(),
-                ctx.chunks().len() as u64,
-                "{cfg} {mode:?} {n_lo}..={n_hi}"
-            );
+            let computed: Vec<Chunk> = ctx.chunks().collect();
+            assert_eq!(computed, listed(&ctx), "{cfg} {mode:?} {n_lo}..={n_hi}");
         }
     }
 }

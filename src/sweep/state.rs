@@ -1,6 +1,7 @@
 //! The sweep's results: the exactly mergeable accumulators of one config, a config's run,
 //! and a whole (or sharded) sweep's state, with the merge of shard states.
 
+use super::chunkset::ChunkSet;
 use super::plan::Ctx;
 use super::spec::{Mode, Shard, Spec, MAX_SAMPLES};
 use super::stats::{self, Stats};
@@ -9,7 +10,9 @@ use crate::error::{Error, Result};
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
-/// The largest sweep-state file read (bytes): room for some 30 million chunk indices.
+/// The largest sweep-state file read (bytes). A state lists its chunks as ranges (a few kB
+/// whatever the sweep's size); this leaves room for a state written before the ranges, which
+/// listed every chunk index (some 30 million of them fit).
 pub const MAX_STATE_FILE: u64 = 256 << 20;
 
 /// The raw accumulators of one config's sweep (or shard of it).
@@ -36,7 +39,7 @@ pub struct Acc {
     )]
     pub albedo_sum: Vec<u128>,
     /// Chunks included (for checking that shards cover the sweep exactly once).
-    pub chunks: Vec<u32>,
+    pub chunks: ChunkSet,
 }
 
 impl Default for Acc {
@@ -50,13 +53,14 @@ impl Default for Acc {
             lobe_decreases: 0,
             out_decreases: 0,
             albedo_sum: vec![0; N_COUNT],
-            chunks: vec![],
+            chunks: ChunkSet::default(),
         }
     }
 }
 
 impl Acc {
-    /// Merge (exact and order-independent; the chunk list is kept sorted).
+    /// Merge (exact and order-independent; the chunk sets are joined, and must be disjoint
+    /// for the result to be a sweep's: [`Merger`] checks).
     pub fn merge(&mut self, o: &Acc) {
         self.lobe_cs16.merge(&o.lobe_cs16);
         self.lobe_cos_n.merge(&o.lobe_cos_n);
@@ -68,8 +72,7 @@ impl Acc {
         for (a, b) in self.albedo_sum.iter_mut().zip(&o.albedo_sum) {
             *a += b;
         }
-        self.chunks.extend_from_slice(&o.chunks);
-        self.chunks.sort_unstable();
+        self.chunks.union(&o.chunks);
     }
 
     /// Whether [`Acc::merge`] with `o` keeps every count and sum in range.
@@ -245,13 +248,7 @@ impl State {
         }
         let want = self.shard.range(total as usize);
         let a = &c.acc;
-        if a.chunks.len() != want.len()
-            || !a
-                .chunks
-                .iter()
-                .zip(want.clone())
-                .all(|(&k, w)| k as usize == w)
-        {
+        if !a.chunks.is(want.start as u32..want.end as u32) {
             return bad(format!(
                 "config {name}: chunks are not chunks {}..{} of shard {} of {}",
                 want.start, want.end, self.shard.k, self.shard.of
@@ -331,8 +328,8 @@ impl Merger {
         Merger { out: None }
     }
 
-    /// Add a shard state; fails unless it has the same spec and configs as the first and
-    /// the merged counts stay in range.
+    /// Add a shard state; fails unless it has the same spec and configs as the first, none of
+    /// its chunks is merged already, and the merged counts stay in range.
     pub fn add(&mut self, s: State) -> Result<()> {
         let Some(out) = &mut self.out else {
             self.out = Some(s);
@@ -348,6 +345,12 @@ impl Merger {
                 return Err(Error::Invalid(format!(
                     "merge: shards come from different sweeps (config {} vs {})",
                     o.config.name, c.config.name
+                )));
+            }
+            if let Some(r) = o.acc.chunks.overlap(&c.acc.chunks) {
+                return Err(Error::Invalid(format!(
+                    "merge: config {}: shard {} of {} repeats chunks {}..{} already merged (a shard given twice, or shards of different splits)",
+                    o.config.name, s.shard.k, s.shard.of, r.start, r.end
                 )));
             }
             if !o.acc.merge_fits(&c.acc) {
@@ -374,21 +377,27 @@ impl Merger {
         Ok(())
     }
 
-    /// The merged state; fails unless the shards covered every chunk exactly once.
+    /// The merged state; fails unless the shards covered every chunk (each at most once was
+    /// checked by [`Merger::add`]).
     pub fn finish(self) -> Result<State> {
         let mut out = self
             .out
             .ok_or_else(|| Error::Invalid("merge: no shard states given".into()))?;
         for c in &out.configs {
-            let ch = &c.acc.chunks;
-            let exact = ch.len() as u64 == c.total_chunks as u64
-                && ch.iter().enumerate().all(|(i, &k)| k as usize == i);
-            if !exact {
+            // shards were checked disjoint when added, so only gaps remain to be found
+            let gaps = c.acc.chunks.gaps(c.total_chunks, 4);
+            if !gaps.is_empty() {
+                let list: Vec<String> = gaps
+                    .iter()
+                    .map(|r| format!("{}..{}", r.start, r.end))
+                    .collect();
                 return Err(Error::Invalid(format!(
-                    "merge: config {}: the shards cover {} of {} chunks (missing or duplicated shards)",
+                    "merge: config {}: the shards cover {} of {} chunks; chunks {}{} are missing (missing shards)",
                     c.config.name,
-                    ch.len(),
-                    c.total_chunks
+                    c.acc.chunks.len(),
+                    c.total_chunks,
+                    list.join(", "),
+                    if gaps.len() == 4 { ", ..." } else { "" }
                 )));
             }
         }

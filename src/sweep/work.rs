@@ -10,6 +10,7 @@
 use super::plan::{Chunk, Ctx};
 use super::spec::Mode;
 use crate::datapath::N_MIN;
+use rayon::prelude::*;
 
 impl Ctx {
     /// The work of chunk `c`: the samples it evaluates one by one, plus one per n.
@@ -38,9 +39,12 @@ impl Ctx {
         }
     }
 
-    /// The work of every chunk in `range` of `chunks`.
-    pub(super) fn work(&self, chunks: &[Chunk], range: std::ops::Range<usize>) -> u64 {
-        chunks[range].iter().map(|c| self.chunk_work(c)).sum()
+    /// The work of the chunks `range`.
+    pub(super) fn work(&self, range: std::ops::Range<usize>) -> u64 {
+        range
+            .into_par_iter()
+            .map(|i| self.chunk_work(&self.chunk(i as u64)))
+            .sum()
     }
 }
 
