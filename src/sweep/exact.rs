@@ -98,7 +98,11 @@ impl Near {
         if a > self.max {
             self.max = a;
         }
-        if a >= self.threshold() {
+        // a sample at or below a dropped one is never needed: if the final threshold lies
+        // at or below the dropped |error| the statistic is not certified anyway, otherwise
+        // the sample is below that threshold too (and the candidates beyond CAP reaching the
+        // threshold are found as before: every one of them is above what was dropped)
+        if a >= self.threshold() && a > self.dropped {
             self.items.push(ArgMax {
                 x,
                 n,
@@ -114,9 +118,13 @@ impl Near {
     /// Drop what is below the threshold, and the smallest beyond [`CAP`].
     fn prune(&mut self) {
         let t = self.threshold();
-        self.items.retain(|c| c.err_lsb.abs() >= t);
+        let d = self.dropped;
+        self.items
+            .retain(|c| c.err_lsb.abs() >= t && c.err_lsb.abs() > d);
         if self.items.len() > CAP {
-            self.items.sort_by(|a, b| {
+            // the CAP largest (a total order: larger |error|, then smaller key) in linear
+            // time; their order does not matter ([`certify_one`] takes the best of all)
+            self.items.select_nth_unstable_by(CAP, |a, b| {
                 b.err_lsb
                     .abs()
                     .total_cmp(&a.err_lsb.abs())
@@ -314,7 +322,7 @@ pub(super) fn settle_equal_maxima(
 
 #[cfg(test)]
 mod tests {
-    use super::tie_order;
+    use super::{tie_order, Near, CAP};
     use crate::exact::Dyadic;
 
     #[test]
@@ -335,5 +343,65 @@ mod tests {
             assert_eq!(tie_order(a, b), first, "{a:?} {b:?}");
         }
         assert!(tie_order((None, (16, 9, 0)), (Some(&big), (17, 0, 0))));
+    }
+
+    /// With more candidates than CAP in play, the candidates kept and whether one reaching the
+    /// final threshold was dropped are what the samples alone decide (every sample reaching
+    /// the threshold kept when at most CAP do, else a dropped one reaching it), whatever the
+    /// order of the samples and the merge tree.
+    #[test]
+    fn capped_candidates_do_not_depend_on_order_or_merges() {
+        let mut rng = crate::rng::SplitMix64::new(7);
+        for (samples, window) in [(3 * CAP, 0.5), (3 * CAP, 0.001), (20 * CAP, 0.01)] {
+            // errors in [0, 1) LSB, many of them near the top
+            let errs: Vec<f64> = (0..samples)
+                .map(|_| 1.0 - (rng.below(1 << 20) as f64 / (1 << 20) as f64).powi(3))
+                .collect();
+            let run = |parts: usize, rev: bool| {
+                let mut all = Near::new(window);
+                let mut order: Vec<usize> = (0..samples).collect();
+                if rev {
+                    order.reverse();
+                }
+                for part in order.chunks(samples.div_ceil(parts)) {
+                    let mut nr = Near::new(window);
+                    for &i in part {
+                        nr.offer(errs[i], i as u64, 16, None);
+                    }
+                    all.merge(&nr);
+                }
+                all.prune();
+                let t = all.threshold();
+                let mut kept: Vec<u64> = all
+                    .items
+                    .iter()
+                    .filter(|c| c.err_lsb.abs() >= t)
+                    .map(|c| c.x)
+                    .collect();
+                kept.sort_unstable();
+                (all.dropped >= t, kept, t)
+            };
+            let first = run(1, false);
+            let t = first.2;
+            let reaching: Vec<u64> = (0..samples as u64)
+                .filter(|&i| errs[i as usize] >= t)
+                .collect();
+            if reaching.len() <= CAP {
+                assert_eq!(
+                    (first.0, &first.1),
+                    (false, &reaching),
+                    "{samples} {window}"
+                );
+            } else {
+                assert!(first.0, "{samples} {window}: {} reach", reaching.len());
+            }
+            for (parts, rev) in [(1, true), (7, false), (64, true), (1000, false)] {
+                let r = run(parts, rev);
+                assert_eq!(r.0, first.0, "{samples} {window} {parts} {rev}");
+                if !first.0 {
+                    assert_eq!(r.1, first.1, "{samples} {window} {parts} {rev}");
+                }
+            }
+        }
     }
 }
