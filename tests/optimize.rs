@@ -371,3 +371,28 @@ fn point_paths_equal_the_pipeline() {
     }
     assert!(checked > 1000, "{checked}");
 }
+
+/// The lit-code scan rejects a point only at a sample whose error, recomputed with
+/// `Pipeline::eval`, is over the limit; at the point's own exhaustive max error it finds none.
+#[test]
+fn the_lit_scan_rejects_only_at_measured_errors() {
+    use glint::optimize::eval::{lit_scan, Compensations};
+    let comp = Compensations::new();
+    let pr = problem(8, 6, 1.0, true);
+    for c in candidates(&pr).into_iter().step_by(211).take(40) {
+        let cfg = c.config("t");
+        let (e, _, _) = error_by_eval(&cfg, pr.n.clone(), pr.reference);
+        if e == 0.0 {
+            continue;
+        }
+        assert_eq!(lit_scan(&c, &comp, pr.reference, pr.n.clone(), e), None);
+        let p = Pipeline::new(&cfg).unwrap();
+        let (got, x, n) = lit_scan(&c, &comp, pr.reference, pr.n.clone(), e / 2.0)
+            .expect("a sample over half the max");
+        let want = (p.eval(x, n, None).unwrap().lobe as f64
+            - cs16(x as f64 / 256.0, n as f64) * 64.0)
+            .abs();
+        assert_eq!(got, want, "{c:?}");
+        assert!(got > e / 2.0);
+    }
+}

@@ -120,7 +120,9 @@ pub fn run(a: OptimizeArgs) -> Result<i32> {
         .zip(&all)
         .filter_map(|(t, o)| Some((t, o.winner.clone()?)))
         .collect();
+    let t = std::time::Instant::now();
     let uniform = uniform_best(&pr, &cost)?.winner;
+    let uniform_s = t.elapsed().as_secs_f64();
     let mut front = Frontier::new(obj, pr.target_lsb, &found, uniform.as_ref());
     front.model = model.clone();
     if !a.no_hw && !std::env::var("GLINT_NO_HW").is_ok_and(|v| !v.is_empty() && v != "0") {
@@ -128,6 +130,10 @@ pub fn run(a: OptimizeArgs) -> Result<i32> {
     }
     output::write(&a.out, &pr, &win, &main.stats, &front)?;
     summary(&win, &front, main);
+    outln!(
+        "time (main target): {}; the uniform search {uniform_s:.2} s",
+        main.stats.phases
+    );
     Ok(0)
 }
 
@@ -193,7 +199,7 @@ fn confirm(out: &Path, obj: Objective, win: &Found, uniform: Option<&Found>) -> 
 fn summary(win: &Found, front: &Frontier, main: &Outcome) {
     let s = &main.stats;
     outln!(
-        "best: {} (cost {:.0}, {} bits), max error {:.4} LSB at x code {:#x}, n {} ({} of {} configs visited: {} screened, {} early exits, {} complete sweeps) -> {}",
+        "best: {} (cost {:.0}, {} bits), max error {:.4} LSB at x code {:#x}, n {} ({} of {} configs visited: {} screened, {} scanned, {} early exits, {} complete sweeps) -> {}",
         frontier::label(&win.cand),
         win.cost,
         win.bits,
@@ -203,6 +209,7 @@ fn summary(win: &Found, front: &Frontier, main: &Outcome) {
         s.visited,
         s.space,
         s.screened,
+        s.scanned,
         s.early_exits,
         s.full_sweeps,
         "best.json"

@@ -12,6 +12,8 @@ use super::Reference;
 use crate::datapath::{rounding_error, stage, truncation_error, Pipeline, Requant, SqTrunc};
 use crate::exact::{Stat, Target};
 use crate::reference::cs16;
+use rayon::prelude::*;
+use std::ops::RangeInclusive;
 
 /// A measured error: the max |lobe − reference| in LSB of 2^−F and where it is reached.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
@@ -114,6 +116,52 @@ pub fn lobe_of(c: &Cand, comp: &Compensations, x: u64, n: u16) -> u128 {
 pub fn cand_error_at(c: &Cand, comp: &Compensations, r: Reference, x: u64, n: u16) -> f64 {
     let scale = (c.fracs[4] as f64).exp2();
     (lobe_of(c, comp, x, n) as f64 - reference_lsb(r, x, c.in_frac, n, scale)).abs()
+}
+
+/// How far (LSB) an f64 error at one sample must exceed a target to prove the exact error
+/// does: the f64 references are within ~10⁻¹² LSB of the exact values at these widths, so a
+/// rejection by [`cand_error_at`] never rests on the reference's own rounding.
+pub const SCREEN_MARGIN: f64 = 1e-9;
+
+/// A sample of point `c` whose error exceeds `limit` by more than [`SCREEN_MARGIN`], as
+/// (error, x, n): a measured proof that the point misses `limit`. It looks at the lit codes
+/// ([`first_lit_code`]) of each row, from x = 2^I down in steps of `stride`, the rows by
+/// increasing n (on all cores; the answer is the first in that order). `None`: every sample
+/// looked at is within `limit` (with `stride` 1, every lit sample; the unlit codes are not
+/// looked at, so the point still needs its exhaustive sweep).
+pub fn first_lit_over(
+    c: &Cand,
+    comp: &Compensations,
+    r: Reference,
+    n: RangeInclusive<u16>,
+    limit: f64,
+    stride: usize,
+) -> Option<(f64, u64, u16)> {
+    let over = limit + SCREEN_MARGIN;
+    let one = 1u64 << c.in_frac;
+    n.into_par_iter().find_map_first(|n| {
+        (first_lit_code(c.in_frac, n)..=one)
+            .rev()
+            .step_by(stride)
+            .find_map(|x| {
+                let e = cand_error_at(c, comp, r, x, n);
+                (e > over).then_some((e, x, n))
+            })
+    })
+}
+
+/// [`first_lit_over`] every 16th lit code, then (when that finds none) every lit code: most
+/// points that miss the target miss it at many samples, and the sparse pass finds one at a
+/// sixteenth of the cost.
+pub fn lit_scan(
+    c: &Cand,
+    comp: &Compensations,
+    r: Reference,
+    n: RangeInclusive<u16>,
+    limit: f64,
+) -> Option<(f64, u64, u16)> {
+    first_lit_over(c, comp, r, n.clone(), limit, 16)
+        .or_else(|| first_lit_over(c, comp, r, n, limit, 1))
 }
 
 /// The analytic bound of point `c` in LSB: `Pipeline::lobe_error_bound` of its config

@@ -2,13 +2,15 @@
 //! comparison ([`uniform_best`]) and the reference's floor ([`reference_floor`]).
 
 use super::eval::{
-    cand_bound_lsb, cand_error_at, first_lit_code, measure, reference_lsb, Compensations, Measure,
+    cand_bound_lsb, cand_error_at, first_lit_code, lit_scan, measure, reference_lsb, Compensations,
+    Measure, SCREEN_MARGIN,
 };
 use super::space::{points_at, width_tuples, Cand};
 use super::{cost_bits, Problem, Reference};
 use crate::datapath::{Config, Pipeline};
 use crate::error::Result;
 use crate::reference::cs16;
+use std::time::Instant;
 
 /// A cost function over the space.
 pub type CostFn<'a> = &'a (dyn Fn(&Cand) -> f64 + Sync);
@@ -58,10 +60,49 @@ pub struct SearchStats {
     pub lower_bound: usize,
     /// Rejected at a sample that failed an earlier point.
     pub screened: usize,
+    /// Rejected by a scan of the lit codes (the first sample over the target).
+    pub scanned: usize,
     /// Sweeps stopped early (a row over the target).
     pub early_exits: usize,
     /// Complete sweeps.
     pub full_sweeps: usize,
+    /// Where the time went (not written: it varies from run to run).
+    #[serde(skip)]
+    pub phases: Phases,
+}
+
+/// Wall-clock seconds per phase of a search.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Phases {
+    /// The bound cut (shared by every target's walk).
+    pub bound_cut: f64,
+    /// Enumerating and sorting the candidates (shared by every target's walk).
+    pub enumerate: f64,
+    /// Lower bounds and the screening at earlier failures.
+    pub screen: f64,
+    /// The lit-code scans.
+    pub scan: f64,
+    /// The exhaustive sweeps (`sweep::max_error`).
+    pub sweep: f64,
+    /// The closest points' complete sweeps (no winner).
+    pub closest: f64,
+}
+
+impl std::fmt::Display for Phases {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "bound cut {:.2} s, enumeration {:.2} s, screening {:.2} s, lit scans {:.2} s, sweeps {:.2} s, closest {:.2} s",
+            self.bound_cut, self.enumerate, self.screen, self.scan, self.sweep, self.closest
+        )
+    }
+}
+
+/// Add the seconds since `t` to `acc` and restart `t`.
+fn lap(t: &mut Instant, acc: &mut f64) {
+    let now = Instant::now();
+    *acc += (now - *t).as_secs_f64();
+    *t = now;
 }
 
 /// A search's result: the winner (if any point meets the target), else the closest point
@@ -187,7 +228,7 @@ impl Hard {
     fn fails(&mut self, c: &Cand, comp: &Compensations, r: Reference, target: f64) -> Option<f64> {
         let (i, e) = self.0.iter().enumerate().find_map(|(i, &(x, n))| {
             let e = cand_error_at(c, comp, r, x, n);
-            (e > target).then_some((i, e))
+            (e > target + SCREEN_MARGIN).then_some((i, e))
         })?;
         let s = self.0.remove(i);
         self.0.insert(0, s);
@@ -228,8 +269,12 @@ pub fn search_targets(
         target_lsb: lowest,
         ..pr.clone()
     };
+    let mut shared = Phases::default();
+    let mut t = Instant::now();
     let (cut, least, least_at) = bound_cut(&low, cost, &comp);
+    lap(&mut t, &mut shared.bound_cut);
     let (space, cands) = sorted_candidates(pr, cost, cut);
+    lap(&mut t, &mut shared.enumerate);
     let total = cands.len() * targets.len();
     // the largest target first: a sample over a larger target is over every smaller one, so
     // the failures found carry over to the next walk
@@ -263,6 +308,8 @@ pub fn search_targets(
         let mut o = walk(&p, cost, &ctx, &mut hard, &mut prog)?;
         o.stats.space = space;
         o.stats.bound_cut = cut;
+        o.stats.phases.bound_cut = shared.bound_cut;
+        o.stats.phases.enumerate = shared.enumerate;
         out[ti] = Some(o);
     }
     let out = out
@@ -293,6 +340,7 @@ fn walk(
     let mut st = SearchStats::default();
     // the lowest lower bounds seen, (bound, point), best first
     let mut near: Vec<(f64, Cand)> = vec![];
+    let mut t = Instant::now();
     for (i, &(k, code)) in cands.iter().enumerate() {
         if i % 4096 == 0 {
             progress(i);
@@ -306,22 +354,32 @@ fn walk(
             st.screened += 1;
             e
         } else {
-            let p = Pipeline::new(&c.config("opt"))?;
-            let m = measure(&p, pr, Some(pr.target_lsb))?;
-            st.early_exits += !m.complete as usize;
-            st.full_sweeps += m.complete as usize;
-            if m.lsb <= pr.target_lsb {
-                st.candidates = cands.len();
-                let winner = Some(Found::new(c, k, &p, m));
-                return Ok(Outcome {
-                    winner,
-                    closest: None,
-                    impossible: None,
-                    stats: st,
-                });
+            lap(&mut t, &mut st.phases.screen);
+            let scan = lit_scan(&c, comp, pr.reference, pr.n.clone(), pr.target_lsb);
+            lap(&mut t, &mut st.phases.scan);
+            if let Some((e, x, n)) = scan {
+                st.scanned += 1;
+                hard.push((x, n));
+                e
+            } else {
+                let p = Pipeline::new(&c.config("opt"))?;
+                let m = measure(&p, pr, Some(pr.target_lsb))?;
+                lap(&mut t, &mut st.phases.sweep);
+                st.early_exits += !m.complete as usize;
+                st.full_sweeps += m.complete as usize;
+                if m.lsb <= pr.target_lsb {
+                    st.candidates = cands.len();
+                    let winner = Some(Found::new(c, k, &p, m));
+                    return Ok(Outcome {
+                        winner,
+                        closest: None,
+                        impossible: None,
+                        stats: st,
+                    });
+                }
+                hard.push((m.x, m.n));
+                m.lsb
             }
-            hard.push((m.x, m.n));
-            m.lsb
         };
         if near.len() < 8 || lb < near[7].0 {
             near.push((lb, c));
@@ -329,6 +387,7 @@ fn walk(
             near.truncate(8);
         }
     }
+    lap(&mut t, &mut st.phases.screen);
     st.candidates = cands.len();
     // the closest: the least complete error of the lowest lower bounds and the least-bound
     // point
@@ -336,6 +395,7 @@ fn walk(
     for c in near.iter().map(|n| n.1).chain([w.least_at]) {
         keep_closest(&mut closest, complete(pr, cost, c)?);
     }
+    lap(&mut t, &mut st.phases.closest);
     Ok(Outcome::none_meeting(closest, st))
 }
 
@@ -405,6 +465,9 @@ pub fn search_unpruned(pr: &Problem, cost: CostFn) -> Result<Outcome> {
 
 /// The cheapest uniform point meeting the target: every internal stage (mul, sq1..sq3) the
 /// same width `w ∈ F..=min(F + 8, 31)` and every stage the same rounding, no truncation.
+/// In cost order, a point is rejected by a lit-code scan's sample over the target or by its
+/// complete sweep; the first whose complete sweep meets the target wins. When none does, every
+/// point is swept completely for the closest.
 pub fn uniform_best(pr: &Problem, cost: CostFn) -> Result<Outcome> {
     pr.check()?;
     let top = (pr.out_frac + 8).min(super::MAX_INTERNAL);
@@ -414,6 +477,29 @@ pub fn uniform_best(pr: &Problem, cost: CostFn) -> Result<Outcome> {
         .map(|c| (cost(&c), c))
         .collect();
     cands.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let comp = Compensations::new();
+    let mut st = SearchStats {
+        space: cands.len(),
+        candidates: cands.len(),
+        ..Default::default()
+    };
+    for &(_, c) in &cands {
+        st.visited += 1;
+        if lit_scan(&c, &comp, pr.reference, pr.n.clone(), pr.target_lsb).is_some() {
+            st.scanned += 1;
+            continue;
+        }
+        let f = complete(pr, cost, c)?;
+        st.full_sweeps += 1;
+        if f.error.lsb <= pr.target_lsb {
+            return Ok(Outcome {
+                winner: Some(f),
+                closest: None,
+                impossible: None,
+                stats: st,
+            });
+        }
+    }
     first_meeting(pr, cost, &cands)
 }
 
