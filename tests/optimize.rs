@@ -39,11 +39,13 @@ fn error_by_eval(c: &Config, n: std::ops::RangeInclusive<u16>, r: Reference) -> 
     worst
 }
 
+/// A small problem: n 16..=20, internal widths F..=F+2, or F..=F+1 with truncation (five
+/// truncations per squarer: one bit less keeps the brute force cheap).
 fn problem(in_frac: u32, out_frac: u32, target: f64, trunc: bool) -> Problem {
     Problem {
         n: 16..=20,
         allow_truncation: trunc,
-        extra: 2,
+        extra: if trunc { 1 } else { 2 },
         ..Problem::new(in_frac, out_frac, target)
     }
 }
@@ -62,7 +64,7 @@ fn run(pr: &Problem) -> Option<Found> {
 fn the_winner_equals_a_brute_force_search() {
     for pr in [
         problem(6, 5, 2.0, false),
-        problem(7, 6, 2.0, true),
+        problem(7, 6, 4.0, true),
         problem(6, 4, 1.0, false),
     ] {
         // brute force: the space in cost order (ties in the space's order), the first
@@ -80,6 +82,8 @@ fn the_winner_equals_a_brute_force_search() {
             (Some((cost, c)), Some(f)) => {
                 assert_eq!(f.bits, cost, "{pr:?}");
                 assert_eq!(f.config, c, "{pr:?}");
+                // the truncation problem's winner truncates (the case is not vacuous)
+                assert!(!pr.allow_truncation || f.cand.trunc.iter().any(|&t| t > 0));
                 // the proof's error and argmax, recomputed
                 let (e, x, n) = error_by_eval(&f.config, pr.n.clone(), pr.reference);
                 assert!(f.error.complete);
@@ -101,7 +105,7 @@ fn pruning_never_changes_the_winner() {
     type Cost<'a> = &'a (dyn Fn(&Cand) -> f64 + Sync);
     let both: [(&str, Cost); 2] = [("bits", &bits), ("ice40", &luts)];
     for (pr, costs) in [
-        (problem(7, 6, 2.0, true), &both[..]),
+        (problem(7, 6, 4.0, true), &both[..]),
         (problem(7, 6, 1.0, false), &both[..1]),
         (cos, &both[1..]),
     ] {

@@ -66,8 +66,22 @@ pub fn cost_bits(c: &Cand) -> u64 {
     (f.pp + f.adder + f.reg) as u64
 }
 
-/// The number of bits of the folded matrix of a P-fraction square in the columns below `t`.
+/// The number of bits of the folded matrix of a P-fraction square in the columns below `t`
+/// (tabulated for P ≤ 31, t < 64: the search costs millions of points).
 pub fn dropped_bit_count(p: u32, t: u32) -> u64 {
+    static TABLE: std::sync::OnceLock<Vec<u64>> = std::sync::OnceLock::new();
+    if p < 32 && t < 64 {
+        let tab = TABLE.get_or_init(|| {
+            (0..32 * 64)
+                .map(|k| count_dropped(k / 64, k % 64))
+                .collect()
+        });
+        return tab[(p * 64 + t) as usize];
+    }
+    count_dropped(p, t)
+}
+
+fn count_dropped(p: u32, t: u32) -> u64 {
     let mut n = 0;
     for i in 0..p {
         n += (2 * i < t) as u64;

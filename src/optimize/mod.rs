@@ -3,9 +3,9 @@
 //! **The space** ([`space`]): the input format UQ1.I and the lobe format UQ1.F are fixed; the
 //! `mul` stage and the squarings sq1..sq3 take any fraction width in `F..=F + extra`, sq4 is
 //! F; every rounding stage takes any mode of the given list; with truncation allowed, each
-//! squaring drops `t ∈ {0, ⌊t_max/2⌋, t_max}` columns (`"mean"` compensation). The error of
-//! a config is its exhaustive max |lobe − reference(x_q, n)| in LSB of 2^−F over every input
-//! code and every n of the range ([`eval`]).
+//! squaring drops `t ∈ {0, ⌊t_max/2⌋, t_max − 2, t_max − 1, t_max}` columns (`"mean"`
+//! compensation). The error of a config is its exhaustive max |lobe − reference(x_q, n)| in
+//! LSB of 2^−F over every input code and every n of the range ([`eval`]).
 //!
 //! **The search** ([`search`]) visits the points in increasing cost (ties in the space's
 //! fixed order); the first one whose exhaustive error is at most the target wins, and its
@@ -20,8 +20,9 @@
 //! - **monotonicity of the cost** ([`cost`], tested): a wider stage is never cheaper, so the
 //!   cut's untruncated points bound every dearer width; the cost order is computed once for
 //!   every target of the front (it does not depend on the target);
-//! - **early exit**: a point's sweep stops at the first n whose row goes over the target, and
-//!   that sample is tried first on the next points;
+//! - **lit scan and early exit**: a point is scanned over its lit codes
+//!   ([`eval::lit_scan`]) before its sweep, and the sweep stops at the first row over the
+//!   target; the sample found is tried first on the next points;
 //! - a **lower bound** ([`search::reference_floor`]): no F-bit lobe is closer to the
 //!   reference than the reference's distance to the F-bit grid, and (against cos^n) no point
 //!   is closer than `max |cos^n − cs_16| − its bound`; a target below it is impossible.

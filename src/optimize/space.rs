@@ -66,11 +66,18 @@ pub fn widths(pr: &Problem) -> std::ops::RangeInclusive<u32> {
 }
 
 /// The truncation choices of a squaring with `tmax` droppable columns, without repeats:
-/// 0, ⌊tmax/2⌋, tmax.
+/// 0, ⌊tmax/2⌋, tmax − 2, tmax − 1, tmax. Near tmax each column dropped halves the error it
+/// adds (the column's weight) while the bits saved grow with t, so the last columns are
+/// the ones worth resolving one by one.
 pub fn trunc_choices(tmax: u32, allow: bool) -> Vec<u32> {
     let mut v = vec![0];
     if allow {
-        for t in [tmax / 2, tmax] {
+        for t in [
+            tmax / 2,
+            tmax.saturating_sub(2),
+            tmax.saturating_sub(1),
+            tmax,
+        ] {
             if !v.contains(&t) {
                 v.push(t);
             }
