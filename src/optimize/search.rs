@@ -369,13 +369,7 @@ fn walk(
                 st.full_sweeps += m.complete as usize;
                 if m.lsb <= pr.target_lsb {
                     st.candidates = cands.len();
-                    let winner = Some(Found::new(c, k, &p, m));
-                    return Ok(Outcome {
-                        winner,
-                        closest: None,
-                        impossible: None,
-                        stats: st,
-                    });
+                    return Ok(Outcome::won(Found::new(c, k, &p, m), st));
                 }
                 hard.push((m.x, m.n));
                 m.lsb
@@ -407,6 +401,16 @@ fn keep_closest(closest: &mut Option<Found>, f: Found) {
 }
 
 impl Outcome {
+    /// `f` met the target.
+    fn won(f: Found, stats: SearchStats) -> Outcome {
+        Outcome {
+            winner: Some(f),
+            closest: None,
+            impossible: None,
+            stats,
+        }
+    }
+
     /// No point met the target: the closest one found.
     fn none_meeting(closest: Option<Found>, stats: SearchStats) -> Outcome {
         Outcome {
@@ -439,12 +443,7 @@ fn first_meeting(pr: &Problem, cost: CostFn, cands: &[(f64, Cand)]) -> Result<Ou
         st.visited += 1;
         st.full_sweeps += 1;
         if f.error.lsb <= pr.target_lsb {
-            return Ok(Outcome {
-                winner: Some(f),
-                closest: None,
-                impossible: None,
-                stats: st,
-            });
+            return Ok(Outcome::won(f, st));
         }
         keep_closest(&mut closest, f);
     }
@@ -492,12 +491,7 @@ pub fn uniform_best(pr: &Problem, cost: CostFn) -> Result<Outcome> {
         let f = complete(pr, cost, c)?;
         st.full_sweeps += 1;
         if f.error.lsb <= pr.target_lsb {
-            return Ok(Outcome {
-                winner: Some(f),
-                closest: None,
-                impossible: None,
-                stats: st,
-            });
+            return Ok(Outcome::won(f, st));
         }
     }
     first_meeting(pr, cost, &cands)
