@@ -93,9 +93,15 @@ fn kernels(p: &Pipeline, test: &'static str) -> Vec<(Isa, Kernel)> {
     v
 }
 
-/// Check every available ISA and entry point against `Pipeline::eval`.
+/// Check every available ISA and entry point against `Pipeline::eval` on [`inputs`].
 fn check(p: &Pipeline, len: usize, seed: u64) -> Result<(), TestCaseError> {
     let (x, n, nl) = inputs(p, len, seed);
+    check_on(p, &x, &n, &nl)
+}
+
+/// Check every available ISA and entry point against `Pipeline::eval` on given inputs.
+fn check_on(p: &Pipeline, x: &[u64], n: &[u16], nl: &[u64]) -> Result<(), TestCaseError> {
+    let len = x.len();
     let has_nl = p.nl().is_some();
     let want: Vec<(u128, u128)> = (0..len)
         .map(|i| {
@@ -106,9 +112,9 @@ fn check(p: &Pipeline, len: usize, seed: u64) -> Result<(), TestCaseError> {
     for (isa, k) in kernels(p, "kernel entry points vs Pipeline::eval") {
         prop_assert_eq!(k.isa(), isa);
         let mut lobe = vec![u64::MAX; len];
-        k.lobe(&x, &n, &mut lobe);
+        k.lobe(x, n, &mut lobe);
         let (mut l2, mut out) = (vec![u64::MAX; len], vec![u64::MAX; len]);
-        k.eval(&x, &n, has_nl.then_some(&nl[..]), &mut l2, &mut out);
+        k.eval(x, n, has_nl.then_some(nl), &mut l2, &mut out);
         for i in 0..len {
             let ctx = || {
                 format!(
@@ -127,7 +133,7 @@ fn check(p: &Pipeline, len: usize, seed: u64) -> Result<(), TestCaseError> {
             let x32: Vec<u32> = x.iter().map(|&v| v as u32).collect();
             let nl32: Vec<u32> = nl.iter().map(|&v| v as u32).collect();
             let mut l32 = vec![u32::MAX; len];
-            k.lobe_u32(&x32, &n, &mut l32);
+            k.lobe_u32(&x32, n, &mut l32);
             for i in 0..len {
                 prop_assert_eq!(
                     l32[i] as u128,
@@ -139,7 +145,7 @@ fn check(p: &Pipeline, len: usize, seed: u64) -> Result<(), TestCaseError> {
             }
             if k.eval_fits_u32() {
                 let (mut l, mut o) = (vec![u32::MAX; len], vec![u32::MAX; len]);
-                k.eval_u32(&x32, &n, has_nl.then_some(&nl32[..]), &mut l, &mut o);
+                k.eval_u32(&x32, n, has_nl.then_some(&nl32[..]), &mut l, &mut o);
                 for i in 0..len {
                     prop_assert_eq!(
                         (l[i] as u128, o[i] as u128),
@@ -231,6 +237,52 @@ fn wide_vector_path_matches_the_model_at_32_to_48_bits() {
             }
         }
     }
+}
+
+/// Every rounding at the tie points, on every ISA: the hard cases' exact ties of every stage
+/// (x searched so that the multiply's n·d, a squarer's operand, the N·L or the coefficient
+/// product lands on exactly one half below the kept LSB), the multiply's ties with every
+/// exponent of `TIE_NS` and every model, at widths of both parities either side of the
+/// narrow/wide boundary. The half-even paths drop the squarers' tie term (a square's tie
+/// always rounds down): the odd shifts (where squares can tie) must have such cases.
+#[test]
+fn every_rounding_matches_the_model_at_the_tie_points() {
+    use glint::datapath::{tie_operands, HardClass, StageKind, TIE_NS};
+    let (mut mul_ties, mut sq_ties) = (0, 0);
+    for f in [8u32, 15, 16, 20, 31, 32, 33, 40, 47, 48] {
+        for (j, round) in Round::ALL.into_iter().enumerate() {
+            let model = Model::ALL[(f as usize + j) % Model::ALL.len()];
+            let c = Config::uniform("t", f, round, model, CoefSource::ALL[j % 3]);
+            let p = Pipeline::new(&c).unwrap();
+            let nl_one = p.nl().map(|s| 1u64 << s.input_frac);
+            let (mut x, mut n, mut nl) = (vec![], vec![], vec![]);
+            for h in p.hard_cases() {
+                if let HardClass::Tie(kind) = h.class {
+                    sq_ties += matches!(
+                        kind,
+                        StageKind::Sq1 | StageKind::Sq2 | StageKind::Sq3 | StageKind::Sq4
+                    ) as u32;
+                    mul_ties += (kind == StageKind::Mul) as u32;
+                }
+                x.push(h.x);
+                n.push(h.n);
+                nl.push(h.nl.or(nl_one).unwrap_or(0));
+            }
+            // the multiply's ties directly: d·n ≡ 2^(s−1) mod 2^s
+            let (one, s) = (1u128 << p.f_in(), p.mul().s);
+            for nn in TIE_NS {
+                for d in tie_operands(nn as u128, s, one, 8) {
+                    x.push((one - d) as u64);
+                    n.push(nn);
+                    nl.push(nl_one.unwrap_or(0));
+                    mul_ties += 1;
+                }
+            }
+            check_on(&p, &x, &n, &nl).unwrap();
+        }
+    }
+    eprintln!("{mul_ties} multiply ties, {sq_ties} squarer ties");
+    assert!(mul_ties > 1000 && sq_ties > 100);
 }
 
 /// The narrow path is taken exactly when every lobe-chain width is ≤ 31.

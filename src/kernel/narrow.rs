@@ -6,15 +6,21 @@
 use crate::datapath::{CoefForm, Pipeline, Requant, N_MAX};
 use crate::format::Overflow;
 
-/// A [`Requant`] on `u64`, its constants checked to fit: `(p' + c + (p' & t != 0)) >> s` with
-/// `p' = p << l` and `t` = 2^s for half-even, else 0 — the contract's `((p >> s) & 1)·e`
-/// written as a mask test, which vectorizes to and/compare (ALU ports) instead of a shift.
+/// A [`Requant`] on `u64`, its constants checked to fit. Truncation is `p' >> s` and the
+/// other non-tie modes `(p' + c) >> s` (`p' = p << l`); half-even is rounded half up and
+/// then, at an exact tie (the low `s` bits of `u = p' + c + 1` all zero), the odd result made
+/// even: `(u >> s) & !1` — the contract's `(p' + c + ((p' >> s) & 1)) >> s` in four lane
+/// operations (add, shift, mask test, masked and) instead of five with two shifts.
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct Rq {
     pub(super) l: u32,
     s: u32,
+    /// `c`, plus 1 for half-even (then `c + 1` = 2^(s−1)).
     c: u64,
-    t: u64,
+    /// 2^s − 1 for half-even (the bits that are all zero at a tie after adding `c`), else 0.
+    m: u64,
+    /// `!1` for half-even (clear the LSB at a tie), else `!0`.
+    k: u64,
 }
 
 impl Rq {
@@ -25,30 +31,45 @@ impl Rq {
             return None;
         }
         let top = (pmax << r.l) + r.c + r.e;
+        let tie = r.e != 0;
         (top <= u64::MAX as u128).then_some(Rq {
             l: r.l,
             s: r.s,
-            c: r.c as u64,
-            t: (r.e as u64) << r.s,
+            c: (r.c + r.e) as u64,
+            m: if tie { (1u64 << r.s) - 1 } else { 0 },
+            k: if tie { !1 } else { !0 },
         })
     }
 
+    /// `r` applied to exact squares only (`p = a²`, up to `pmax`). A square never rounds
+    /// half-even differently from half-down: a tie `a² = q·2^s + 2^(s−1)` needs
+    /// `a = 2^((s−1)/2)·b` with `b` odd, and then `q = (b² − 1)/2`, a multiple of 4
+    /// (`b² ≡ 1 mod 8`), is even — so half-even rounds every square's tie down, like
+    /// half-down, and the tie term is dropped (`c` = 2^(s−1) − 1 is half-even's already).
+    pub(super) fn square(r: &Requant, pmax: u128) -> Option<Rq> {
+        Rq::new(&Requant { e: 0, ..*r }, pmax)
+    }
+
     /// Apply. `LS`: whether any stage of the chain shifts left (else `l` is known to be 0);
-    /// `RM`: which rounding terms any stage of the chain has ([`RM_TRUNC`]: none, [`RM_ADD`]:
-    /// only the constant, [`RM_TIE`]: also the half-even tie bit). Both are fixed per call.
+    /// `RM`: which rounding terms the stage may have ([`RM_TRUNC`]: none, [`RM_ADD`]: only
+    /// the constant, [`RM_TIE`] or [`RM_TSQ`]: also half-even's tie). Both are fixed per call.
     #[inline(always)]
     pub(super) fn apply<const LS: bool, const RM: u8>(self, p: u64) -> u64 {
         let p = if LS { p << self.l } else { p };
         match RM {
             RM_TRUNC => p >> self.s,
             RM_ADD => (p + self.c) >> self.s,
-            _ => (p + self.c + ((p & self.t != 0) as u64)) >> self.s,
+            _ => {
+                let u = p + self.c;
+                let r = u >> self.s;
+                r & if u & self.m == 0 { self.k } else { !0 }
+            }
         }
     }
 
     /// The rounding terms this requantization needs.
     pub(super) fn mode(&self) -> u8 {
-        if self.t != 0 {
+        if self.k != !0 {
             RM_TIE
         } else if self.c != 0 {
             RM_ADD
@@ -170,7 +191,12 @@ impl LobeConsts {
         let mut prev = p.f_mul;
         let mut sq = [mul; 4];
         for (k, r) in p.sq.iter().enumerate() {
-            sq[k] = Rq::new(r, 1u128 << (2 * prev))?;
+            let pmax = 1u128 << (2 * prev);
+            sq[k] = if p.sqt[k].is_exact() {
+                Rq::square(r, pmax)?
+            } else {
+                Rq::new(r, pmax)?
+            };
             prev = r.to;
         }
         let mut prev = p.f_mul;
@@ -215,9 +241,14 @@ impl LobeConsts {
                 let y = r.apply::<LS, RM>(q.pre(a)) as u32;
                 s = if s == q.one { q.one_out } else { y };
             }
-        } else {
+        } else if RM == RM_TRUNC {
             for r in self.sq {
-                s = r.apply::<LS, RM>(s as u64 * s as u64) as u32;
+                s = r.apply::<LS, RM_TRUNC>(s as u64 * s as u64) as u32;
+            }
+        } else {
+            // exact squares have no tie term (`Rq::square`): at most the constant
+            for r in self.sq {
+                s = r.apply::<LS, RM_ADD>(s as u64 * s as u64) as u32;
             }
         }
         s

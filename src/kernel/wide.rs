@@ -4,7 +4,7 @@
 //! stages after the lobe (N·L, coefficient) run on scalar `u128`, with the stages fixed per
 //! call (no per-sample config branch).
 
-use super::narrow::{Rq, RM_ADD, RM_TIE, RM_TRUNC};
+use super::narrow::{Rq, RM_ADD, RM_TRUNC};
 use crate::datapath::{stage, Pipeline, Requant, N_MAX, N_MIN};
 use crate::format::Overflow;
 
@@ -90,17 +90,14 @@ pub(crate) fn eval_loop<const NL: bool, const COEF: bool, const TR: bool, const 
 
 /// A squarer on 64-bit lanes for the vector wide path: the operand `a ≤ 1.0 ≤ 2^48` split
 /// into 32-bit limbs `a1·2^32 + a0`, its exact square (< 2^97) formed from the three limb
-/// products (each u32 × u32 → u64: `vpmuludq`) as a `(hi, lo)` pair, then
-/// `(p + c + ((p >> s) & 1)·e) >> s` of [`crate::datapath::Requant`] on the pair (no left
-/// shift: [`VecConsts::new`] checks).
+/// products (each u32 × u32 → u64: `vpmuludq`) as a `(hi, lo)` pair, then `(p + c) >> s` on
+/// the pair (no left shift: [`VecConsts::new`] checks). Half-even needs no tie term on a
+/// square (it rounds every square's tie down, like half-down: see the narrow `Rq::square`).
 #[derive(Debug, Clone, Copy)]
 struct Sq128 {
     /// The rounding constant c, split at 64 bits.
     ch: u64,
     cl: u64,
-    /// 2^s split at 64 bits for half-even (the tie bit's position), else 0.
-    th: u64,
-    tl: u64,
     /// `s ≥ 64`: the result is `hi >> rh`; else `(lo >> rl) | ((hi << 1) << ll)`.
     big: bool,
     rh: u32,
@@ -113,14 +110,9 @@ impl Sq128 {
         if r.l != 0 || r.s >= 128 {
             return None;
         }
-        let split = |v: u128| ((v >> 64) as u64, v as u64);
-        let (ch, cl) = split(r.c);
-        let (th, tl) = split(r.e << r.s);
         Some(Sq128 {
-            ch,
-            cl,
-            th,
-            tl,
+            ch: (r.c >> 64) as u64,
+            cl: r.c as u64,
             big: r.s >= 64,
             rh: r.s.saturating_sub(64),
             rl: r.s.min(63),
@@ -129,16 +121,15 @@ impl Sq128 {
     }
 
     fn mode(&self) -> u8 {
-        if self.th | self.tl != 0 {
-            RM_TIE
-        } else if self.ch | self.cl != 0 {
+        if self.ch | self.cl != 0 {
             RM_ADD
         } else {
             RM_TRUNC
         }
     }
 
-    /// The rounded square of `a` (`a ≤ 2^48`); `RM` as for the narrow `Rq::apply`.
+    /// The rounded square of `a` (`a ≤ 2^48`); `RM` as for the narrow `Rq::apply` (a square
+    /// has no tie term: any mode but [`RM_TRUNC`] adds the constant).
     #[inline(always)]
     fn square<const RM: u8>(&self, a: u64) -> u64 {
         let (a0, a1) = (a & 0xFFFF_FFFF, a >> 32);
@@ -147,15 +138,9 @@ impl Sq128 {
         let mut lo = p0.wrapping_add(mid << 32);
         let mut hi = a1 * a1 + (mid >> 32) + (lo < p0) as u64;
         if RM != RM_TRUNC {
-            let tie = if RM == RM_TIE {
-                ((hi & self.th) | (lo & self.tl) != 0) as u64
-            } else {
-                0
-            };
             let l1 = lo.wrapping_add(self.cl);
             hi += self.ch + (l1 < lo) as u64;
-            lo = l1.wrapping_add(tie);
-            hi += (lo < l1) as u64;
+            lo = l1;
         }
         if self.big {
             hi >> self.rh
@@ -182,9 +167,11 @@ impl VecConsts {
             return None;
         }
         let mul = Rq::new(&p.mul, (1u128 << p.f_in) * N_MAX as u128)?;
-        let mut sq = [Sq128::new(&p.sq[0])?; 4];
+        // every squarer is exact here: half-even rounds like half-down (no tie term)
+        let exact = |r: &Requant| Sq128::new(&Requant { e: 0, ..*r });
+        let mut sq = [exact(&p.sq[0])?; 4];
         for (q, r) in sq.iter_mut().zip(&p.sq) {
-            *q = Sq128::new(r)?;
+            *q = exact(r)?;
         }
         Some(VecConsts {
             one_in: 1u64 << p.f_in,
@@ -199,7 +186,7 @@ impl VecConsts {
         self.mul.l != 0
     }
 
-    /// The rounding terms any stage needs ([`RM_TRUNC`], [`RM_ADD`] or [`RM_TIE`]).
+    /// The rounding terms any stage needs ([`RM_TRUNC`], [`RM_ADD`] or [`RM_TIE`](super::narrow::RM_TIE)).
     pub(crate) fn mode(&self) -> u8 {
         self.sq
             .iter()
