@@ -48,11 +48,15 @@ pub enum Isa {
     Avx2,
     /// AVX-512 F, BW, DQ and VL.
     Avx512,
+    /// AVX-512 as [`Isa::Avx512`] plus IFMA52 (`vpmadd52luq/huq`: exact 104-bit products of
+    /// 52-bit operands), which the wide vector path uses for its squares; every other loop
+    /// is the AVX-512 one.
+    Avx512Ifma,
 }
 
 impl Isa {
     /// Every ISA, slowest first.
-    pub const ALL: [Isa; 3] = [Isa::Scalar, Isa::Avx2, Isa::Avx512];
+    pub const ALL: [Isa; 4] = [Isa::Scalar, Isa::Avx2, Isa::Avx512, Isa::Avx512Ifma];
 
     /// The name `Kernel::isa` reports.
     pub fn name(self) -> &'static str {
@@ -60,6 +64,7 @@ impl Isa {
             Isa::Scalar => "scalar",
             Isa::Avx2 => "avx2",
             Isa::Avx512 => "avx512",
+            Isa::Avx512Ifma => "avx512ifma",
         }
     }
 
@@ -76,7 +81,7 @@ impl Isa {
             .find(|i| i.name() == name)
             .ok_or_else(|| {
                 crate::Error::Input(format!(
-                    "ISA '{name}' is unknown (allowed scalar, avx2, avx512)"
+                    "ISA '{name}' is unknown (allowed scalar, avx2, avx512, avx512ifma)"
                 ))
             })
     }
@@ -93,6 +98,10 @@ impl Isa {
                     && std::arch::is_x86_feature_detected!("avx512bw")
                     && std::arch::is_x86_feature_detected!("avx512dq")
                     && std::arch::is_x86_feature_detected!("avx512vl")
+            }
+            #[cfg(target_arch = "x86_64")]
+            Isa::Avx512Ifma => {
+                Isa::Avx512.is_available() && std::arch::is_x86_feature_detected!("avx512ifma")
             }
             #[cfg(not(target_arch = "x86_64"))]
             _ => false,
@@ -130,8 +139,9 @@ mod x86 {
 fn dispatch<J: Job>(isa: Isa, j: J) {
     match isa {
         #[cfg(target_arch = "x86_64")]
-        // SAFETY: a Kernel holds `Isa::Avx512` only if `is_available` found the features.
-        Isa::Avx512 => unsafe { x86::avx512(j) },
+        // SAFETY: a Kernel holds `Isa::Avx512` (or `Avx512Ifma`, a superset) only if
+        // `is_available` found the features.
+        Isa::Avx512 | Isa::Avx512Ifma => unsafe { x86::avx512(j) },
         #[cfg(target_arch = "x86_64")]
         // SAFETY: a Kernel holds `Isa::Avx2` only if `is_available` found AVX2.
         Isa::Avx2 => unsafe { x86::avx2(j) },
@@ -217,7 +227,8 @@ impl Job for WideLobe<'_> {
 
 struct WideEval<'a, const NL: bool, const COEF: bool> {
     p: &'a Pipeline,
-    v: Option<&'a wide::VecConsts>,
+    /// Whether the lobe is already in `io.lobe` (the vector wide loop ran first).
+    vec: bool,
     io: Io<'a, u64, u64>,
 }
 
@@ -225,16 +236,7 @@ impl<const NL: bool, const COEF: bool> Job for WideEval<'_, NL, COEF> {
     #[inline(always)]
     fn run(self) {
         let (p, io) = (self.p, self.io);
-        if self.v.is_some() {
-            // the lobe on the vector loop first, then the stages after it per sample
-            let lobe = WideLobe {
-                p,
-                v: self.v,
-                x: io.x,
-                n: io.n,
-                lobe: io.lobe,
-            };
-            lobe.run();
+        if self.vec {
             wide::eval_loop::<NL, COEF, false, true>(p, io)
         } else if wide::truncates(p) {
             wide::eval_loop::<NL, COEF, true, false>(p, io)
@@ -350,6 +352,13 @@ impl Kernel {
         assert!(x.len() == n.len() && x.len() == lobe.len());
         match &self.lobe_k {
             Some(k) => dispatch(self.isa, NarrowLobe { k, x, n, lobe }),
+            #[cfg(target_arch = "x86_64")]
+            None if self.isa == Isa::Avx512Ifma && self.wide_k.is_some() => {
+                let v = self.wide_k.as_ref().unwrap();
+                // SAFETY: a Kernel holds `Isa::Avx512Ifma` only if `is_available` found
+                // AVX-512 F/BW/DQ/VL and IFMA.
+                unsafe { wide::ifma::lobe_loop(v, x, n, lobe) }
+            }
             None => dispatch(
                 self.isa,
                 WideLobe {
@@ -410,10 +419,14 @@ impl Kernel {
         match (&self.lobe_k, &self.eval_k) {
             (Some(k), Some(e)) => self.narrow_eval(k, e, io),
             _ => {
-                let (p, v) = (&self.p, self.wide_k.as_ref());
+                let (p, vec) = (&self.p, self.wide_k.is_some());
+                if vec {
+                    // the lobe on the vector loop first, then the stages after it per sample
+                    self.lobe(io.x, io.n, &mut *io.lobe);
+                }
                 macro_rules! go {
                     ($nl:literal, $c:literal) => {
-                        dispatch(self.isa, WideEval::<$nl, $c> { p, v, io })
+                        dispatch(self.isa, WideEval::<$nl, $c> { p, vec, io })
                     };
                 }
                 match (p.nl.is_some(), p.coef.is_some()) {

@@ -14,13 +14,13 @@ use crate::format::Overflow;
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct Rq {
     pub(super) l: u32,
-    s: u32,
+    pub(super) s: u32,
     /// `c`, plus 1 for half-even (then `c + 1` = 2^(s−1)).
-    c: u64,
+    pub(super) c: u64,
     /// 2^s − 1 for half-even (the bits that are all zero at a tie after adding `c`), else 0.
-    m: u64,
+    pub(super) m: u64,
     /// `!1` for half-even (clear the LSB at a tie), else `!0`.
-    k: u64,
+    pub(super) k: u64,
 }
 
 impl Rq {

@@ -159,6 +159,8 @@ pub(crate) struct VecConsts {
     one_mul: u64,
     mul: Rq,
     sq: [Sq128; 4],
+    /// The same squares for the IFMA loop.
+    sq52: [Sq52; 4],
 }
 
 impl VecConsts {
@@ -178,6 +180,7 @@ impl VecConsts {
             one_mul: 1u64 << p.f_mul,
             mul,
             sq,
+            sq52: p.sq.map(|r| Sq52::new(r.s, r.c)),
         })
     }
 
@@ -203,6 +206,127 @@ impl VecConsts {
             s = q.square::<RM>(s);
         }
         s
+    }
+}
+
+/// A square for the IFMA loop: `a² + c` (`a ≤ 2^48`, so `a < 2^52`) as `hi·2^52 + lo` with
+/// `lo = lo52(a·a) + cl` and `hi = hi52(a·a) + ch` (`vpmadd52luq/huq`, the constant
+/// `c = ch·2^52 + cl` in their accumulators), then `((hi << l1) + (lo >> r1)) >> r2`: for
+/// s ≤ 52, `l1 = 52 − s, r1 = s, r2 = 0` (`hi·2^52` is a multiple of 2^s); else
+/// `l1 = 0, r1 = 52, r2 = s − 52` (nested floor division). The result is at most the
+/// output's 1.0 (+1 from the rounding), so nothing overflows.
+#[derive(Debug, Clone, Copy)]
+struct Sq52 {
+    ch: u64,
+    cl: u64,
+    l1: u64,
+    r1: u64,
+    r2: u64,
+}
+
+impl Sq52 {
+    fn new(s: u32, c: u128) -> Sq52 {
+        let (l1, r1, r2) = if s <= 52 {
+            (52 - s, s, 0)
+        } else {
+            (0, 52, s - 52)
+        };
+        Sq52 {
+            ch: (c >> 52) as u64,
+            cl: (c & ((1 << 52) - 1)) as u64,
+            l1: l1 as u64,
+            r1: r1 as u64,
+            r2: r2 as u64,
+        }
+    }
+}
+
+/// The vector wide lobe on AVX-512 IFMA: 8 lanes of u64 per step, the multiply `d·n`
+/// (< 2^58) from two 32-bit limb products, the squares from two 52-bit multiply-adds each
+/// ([`Sq52`]); the tail of fewer than 8 samples on [`VecConsts::lobe`].
+#[cfg(target_arch = "x86_64")]
+pub(crate) mod ifma {
+    use super::super::narrow::{RM_ADD, RM_TIE, RM_TRUNC};
+    use super::VecConsts;
+    use std::arch::x86_64::*;
+
+    /// The lobe of every sample.
+    ///
+    /// # Safety
+    /// The CPU must have AVX-512 F, BW, DQ, VL and IFMA ([`super::super::Isa::Avx512Ifma`]).
+    pub(crate) unsafe fn lobe_loop(k: &VecConsts, x: &[u64], n: &[u16], lobe: &mut [u64]) {
+        let big = k.sq52.iter().any(|q| q.r2 != 0);
+        // SAFETY: the caller guarantees the features
+        unsafe {
+            match (k.left_shifts(), k.mode(), big) {
+                (false, RM_TRUNC, false) => run::<false, RM_TRUNC, false>(k, x, n, lobe),
+                (false, RM_ADD, false) => run::<false, RM_ADD, false>(k, x, n, lobe),
+                (false, _, false) => run::<false, RM_TIE, false>(k, x, n, lobe),
+                _ => run::<true, RM_TIE, true>(k, x, n, lobe),
+            }
+        }
+    }
+
+    #[target_feature(enable = "avx2,avx512f,avx512bw,avx512dq,avx512vl,avx512ifma")]
+    fn run<const LS: bool, const RM: u8, const BIG: bool>(
+        k: &VecConsts,
+        x: &[u64],
+        n: &[u16],
+        lobe: &mut [u64],
+    ) {
+        let len = lobe.len();
+        let (x, n) = (&x[..len], &n[..len]);
+        let b = |v: u64| _mm512_set1_epi64(v as i64);
+        let (one_in, one_mul) = (b(k.one_in), b(k.one_mul));
+        let r = k.mul;
+        let (ml, ms, mc, mm, mk) = (b(r.l as u64), b(r.s as u64), b(r.c), b(r.m), b(r.k));
+        let sq = k
+            .sq52
+            .map(|q| (b(q.ch), b(q.cl), b(q.l1), b(q.r1), b(q.r2)));
+        let full = len / 8 * 8;
+        for i in (0..full).step_by(8) {
+            // SAFETY: i + 8 ≤ len for all three slices
+            let (xv, nv) = unsafe {
+                (
+                    _mm512_loadu_si512(x.as_ptr().add(i).cast()),
+                    _mm512_cvtepu16_epi64(_mm_loadu_si128(n.as_ptr().add(i).cast())),
+                )
+            };
+            let d = _mm512_sub_epi64(one_in, xv);
+            // d·n = d0·n + (d1·n) << 32 (d1 < 2^17, n < 2^11)
+            let p = _mm512_add_epi64(
+                _mm512_mul_epu32(d, nv),
+                _mm512_slli_epi64::<32>(_mm512_mul_epu32(_mm512_srli_epi64::<32>(d), nv)),
+            );
+            let p = if LS { _mm512_sllv_epi64(p, ml) } else { p };
+            let m = match RM {
+                RM_TRUNC => _mm512_srlv_epi64(p, ms),
+                RM_ADD => _mm512_srlv_epi64(_mm512_add_epi64(p, mc), ms),
+                _ => {
+                    let u = _mm512_add_epi64(p, mc);
+                    let t = _mm512_testn_epi64_mask(u, mm);
+                    let q = _mm512_srlv_epi64(u, ms);
+                    _mm512_mask_and_epi64(q, t, q, mk)
+                }
+            };
+            // saturating 1.0 − m
+            let mut s = _mm512_sub_epi64(_mm512_max_epu64(one_mul, m), m);
+            for &(ch, cl, l1, r1, r2) in &sq {
+                let lo = _mm512_madd52lo_epu64(cl, s, s);
+                let hi = _mm512_madd52hi_epu64(ch, s, s);
+                let v = _mm512_add_epi64(_mm512_sllv_epi64(hi, l1), _mm512_srlv_epi64(lo, r1));
+                s = if BIG { _mm512_srlv_epi64(v, r2) } else { v };
+            }
+            // SAFETY: i + 8 ≤ len
+            unsafe { _mm512_storeu_si512(lobe.as_mut_ptr().add(i).cast(), s) };
+        }
+        for i in full..len {
+            lobe[i] = match (LS, RM) {
+                (false, RM_TRUNC) => k.lobe::<false, RM_TRUNC>(x[i], n[i]),
+                (false, RM_ADD) => k.lobe::<false, RM_ADD>(x[i], n[i]),
+                _ => k.lobe::<true, RM_TIE>(x[i], n[i]),
+            };
+        }
     }
 }
 
