@@ -131,11 +131,15 @@ pub fn run(o: &Options, line: &mut dyn FnMut(&str)) -> Result<()> {
     Ok(())
 }
 
-/// The header, the f64 baselines and the kernel's table (width × rounding, 1 and 2 threads).
+/// The header, the f64 baselines and the kernel's table (width × rounding, 1 and 2 threads),
+/// with the ratios the goals are stated in: half-even ÷ trunc at the same width, and a wide
+/// width ÷ the widest narrow width measured (31 when given), same rounding — all from one
+/// run, every kernel timed in turn round after round (best of 9) so that a load change
+/// moves them together.
 fn kernel_table(o: &Options, line: &mut dyn FnMut(&str)) -> Result<()> {
     let threads = rayon::current_num_threads().min(2);
     line(&format!(
-        "glint bench: isa {} (detected {}), {} samples per batch, random x and n in {N_MIN}..={N_MAX}, best of 5",
+        "glint bench: isa {} (detected {}), {} samples per batch (per thread), random x and n in {N_MIN}..={N_MAX}, best of 9 interleaved rounds",
         o.isa.name(),
         Isa::detect().name(),
         o.samples
@@ -146,31 +150,133 @@ fn kernel_table(o: &Options, line: &mut dyn FnMut(&str)) -> Result<()> {
         "f64 cs_16 formula: {cs:.3} ns/sample ({:.2} G/s); f64 powf: {pw:.3} ns/sample",
         1.0 / cs
     ));
-    line("");
-    line(&format!("| frac | round | path | ns/sample 1 thread | G samples/s | ns/sample {threads} threads | G samples/s |"));
-    line("|---:|---|---|---:|---:|---:|---:|");
+    let mut rows = vec![];
     for &f in &o.widths {
         let (x, n) = inputs(f, o.samples, f as u64);
         for round in [Round::Trunc, Round::HalfEven] {
-            let k = kernel(f, round, o.isa)?;
-            let t1 = kernel_ns(&k, &x, &n, 1);
-            let t2 = kernel_ns(&k, &x, &n, threads);
-            line(&format!(
-                "| {f} | {} | {} | {t1:.3} | {:.2} | {t2:.3} | {:.2} |",
-                round.name(),
-                if k.lobe_is_narrow() {
-                    "u32"
-                } else if k.lobe_is_wide_vector() {
-                    "u64 limbs"
-                } else {
-                    "u128"
-                },
-                1.0 / t1,
-                1.0 / t2
-            ));
+            rows.push((f, round, Batch::new(kernel(f, round, o.isa)?, &x, &n)));
         }
     }
+    let mut best = vec![[f64::INFINITY; 2]; rows.len()];
+    let pool1 = pool(1)?;
+    let pool2 = pool(threads)?;
+    for _ in 0..9 {
+        for (b, (_, _, r)) in best.iter_mut().zip(&rows) {
+            b[0] = b[0].min(r.ns(&pool1, 1));
+            b[1] = b[1].min(r.ns(&pool2, threads));
+        }
+    }
+    // the reference of the wide/narrow ratio: the widest narrow width measured
+    let narrow_ref = rows
+        .iter()
+        .filter(|r| r.2.k.lobe_is_narrow())
+        .map(|r| r.0)
+        .max();
+    let ns1 = |f: u32, round: Round| {
+        rows.iter()
+            .zip(&best)
+            .find(|(r, _)| r.0 == f && r.1 == round)
+            .map(|(_, b)| b[0])
+    };
+    line("");
+    line(&format!(
+        "| frac | round | path | ns/sample 1 thread | G samples/s | ns/sample {threads} threads | G samples/s | half-even ÷ trunc | ÷ narrow ({}) |",
+        narrow_ref.map_or("none".into(), |f| format!("{f} bits"))
+    ));
+    line("|---:|---|---|---:|---:|---:|---:|---:|---:|");
+    let mut summary = vec![];
+    for ((f, round, r), b) in rows.iter().zip(&best) {
+        let k = &r.k;
+        let he = match round {
+            Round::HalfEven => ns1(*f, Round::Trunc).map(|t| b[0] / t),
+            _ => None,
+        };
+        let wide = match narrow_ref {
+            Some(nf) if !k.lobe_is_narrow() => ns1(nf, *round).map(|t| b[0] / t),
+            _ => None,
+        };
+        let x = |v: Option<f64>| v.map_or("".into(), |v| format!("{v:.2}×"));
+        if let Some(v) = he {
+            summary.push(format!("half-even ÷ trunc {f} bits {v:.2}×"));
+        }
+        if let Some(v) = wide {
+            summary.push(format!("{f} bits {} ÷ narrow {v:.2}×", round.name()));
+        }
+        line(&format!(
+            "| {f} | {} | {} | {:.3} | {:.2} | {:.3} | {:.2} | {} | {} |",
+            round.name(),
+            if k.lobe_is_narrow() {
+                "u32"
+            } else if k.lobe_is_wide_vector() && k.isa() == Isa::Avx512Ifma {
+                "u64 IFMA52"
+            } else if k.lobe_is_wide_vector() {
+                "u64 limbs"
+            } else {
+                "u128"
+            },
+            b[0],
+            1.0 / b[0],
+            b[1],
+            1.0 / b[1],
+            x(he),
+            x(wide)
+        ));
+    }
+    if !summary.is_empty() {
+        line("");
+        line(&format!(
+            "ratios (1 thread, this run): {}",
+            summary.join("; ")
+        ));
+    }
     Ok(())
+}
+
+/// One kernel's batch with its inputs and outputs (u32 storage where the widths allow, else
+/// u64), one output buffer per thread.
+struct Batch {
+    k: Kernel,
+    x: Vec<u64>,
+    x32: Vec<u32>,
+    n: Vec<u16>,
+}
+
+impl Batch {
+    fn new(k: Kernel, x: &[u64], n: &[u16]) -> Batch {
+        Batch {
+            x32: x.iter().map(|&v| v as u32).collect(),
+            k,
+            x: x.to_vec(),
+            n: n.to_vec(),
+        }
+    }
+
+    /// ns per sample of `threads` threads each running the whole batch repeatedly (about
+    /// 10 ms of work per thread): the throughput of the machine, not of one small batch
+    /// split (whose halves are too short for the threads to pay).
+    fn ns(&self, pool: &rayon::ThreadPool, threads: usize) -> f64 {
+        let len = self.x.len();
+        let reps = (10_000_000 / len.max(1)).clamp(1, 1000);
+        let t = Instant::now();
+        pool.install(|| {
+            (0..threads).into_par_iter().for_each(|_| {
+                if self.k.lobe_is_narrow() {
+                    let mut l = vec![0u32; len];
+                    for _ in 0..reps {
+                        self.k.lobe_u32(&self.x32, &self.n, &mut l);
+                        black_box(&mut l);
+                    }
+                } else {
+                    let mut l = vec![0u64; len];
+                    for _ in 0..reps {
+                        self.k.lobe(&self.x, &self.n, &mut l);
+                        black_box(&mut l);
+                    }
+                }
+            })
+        });
+        t.elapsed().as_secs_f64() * 1e9 / (len * reps * threads) as f64
+    }
 }
 
 /// ns/sample against the batch size (16 bits, trunc, 1 thread).

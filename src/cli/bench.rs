@@ -12,10 +12,11 @@ pub struct BenchArgs {
     /// Fraction widths to measure (comma-separated, each a valid fraction width).
     #[arg(long, value_delimiter = ',', default_values_t = DEFAULT_WIDTHS)]
     widths: Vec<u32>,
-    /// Samples per batch (kept in cache; the batch is re-run until the time is measurable).
+    /// Samples per batch (kept in cache; the batch is re-run until the time is measurable;
+    /// on 2 threads each thread runs its own batch).
     #[arg(long, default_value_t = 1 << 16)]
     samples: usize,
-    /// Force a code path (scalar, avx2, avx512) instead of the fastest available.
+    /// Force a code path (scalar, avx2, avx512, avx512ifma) instead of the fastest available.
     #[arg(long)]
     isa: Option<String>,
     /// Also time the kernel-only exhaustive 16-bit sweep (65 537 codes × 1 009 n, max error)
