@@ -9,15 +9,22 @@
 //! - **Two paths, chosen once per kernel.** When every fraction width of the lobe chain is
 //!   ≤ 31 (the *narrow* path), every value up to 1.0 = 2^31 fits a `u32` and every product a
 //!   `u64`: the loop vectorizes with `vpmuludq` even on AVX2. Wider formats (32..=48) keep
-//!   each value in a `u64` lane and form each exact square (< 2^97) from three 32-bit limb
-//!   products (`vpmuludq` again) as a high/low pair (the *wide vector* path); a truncated or
-//!   widening squarer, and the stages after the lobe there, use scalar `u128`.
+//!   each value in a `u64` lane (the *wide vector* path): on AVX-512 IFMA each exact square
+//!   (< 2^97) is two 52-bit multiply-adds (`vpmadd52luq/huq`, the rounding constant in the
+//!   accumulator), elsewhere three 32-bit limb products (`vpmuludq`) as a high/low pair; a
+//!   truncated or widening squarer, and the stages after the lobe there, use scalar `u128`.
 //! - **Run-time ISA dispatch.** The same generic loop is compiled three times (baseline
-//!   x86-64, AVX2, AVX-512) with `#[target_feature]`; [`Kernel::new`] picks the best the CPU
-//!   has ([`Isa::detect`]), so a plain `cargo build --release` gets the vector code.
-//! - **No per-sample config branch.** Rounding is the branch-free `(p + c + ((p >> s) & e)) >> s`
-//!   of [`crate::datapath::Requant`]; which stages exist (N·L, coefficient, its form) is a
-//!   const generic, fixed per call.
+//!   x86-64, AVX2, AVX-512) with `#[target_feature]`, plus the IFMA wide lobe written with
+//!   intrinsics; [`Kernel::new`] picks the best the CPU has ([`Isa::detect`]), so a plain
+//!   `cargo build --release` gets the vector code.
+//! - **No per-sample config branch.** Rounding is branch-free: truncation a shift, the other
+//!   modes `(p + c) >> s`, half-even rounded half up and then, at an exact tie (the low `s`
+//!   bits of `p + 2^(s−1)` all zero: a mask test), the odd result made even (a masked and) —
+//!   bit-identical to the contract's `(p + c + ((p >> s) & 1)) >> s` of
+//!   [`crate::datapath::Requant`]. An exact square never rounds half-even differently from
+//!   half-down, so the squarers carry no tie term at all. Which stages exist (N·L,
+//!   coefficient, its form) and which rounding terms the chain has are const generics,
+//!   fixed per call.
 //!
 //! [`stats`] reduces a sweep row (errors against the f64 references, monotonicity, energy)
 //! with the same per-ISA compilation.
@@ -322,8 +329,9 @@ impl Kernel {
     }
 
     /// Whether a lobe chain wider than the narrow path's runs on the vector wide path (64-bit
-    /// lanes, exact 128-bit squares from 32-bit limbs); false for a narrow chain, and for a
-    /// truncated or widening squarer (scalar `u128`).
+    /// lanes, exact squares from 52-bit multiply-adds on [`Isa::Avx512Ifma`], else from 32-bit
+    /// limbs); false for a narrow chain, and for a truncated or widening squarer (scalar
+    /// `u128`).
     ///
     /// ```
     /// use glint::{datapath::{Config, Pipeline}, kernel::Kernel};
