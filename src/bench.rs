@@ -134,12 +134,13 @@ pub fn run(o: &Options, line: &mut dyn FnMut(&str)) -> Result<()> {
 /// The header, the f64 baselines and the kernel's table (width × rounding, 1 and 2 threads),
 /// with the ratios the goals are stated in: half-even ÷ trunc at the same width, and a wide
 /// width ÷ the widest narrow width measured (31 when given), same rounding — all from one
-/// run, every kernel timed in turn round after round (best of 9) so that a load change
+/// run, every kernel timed in turn round after round (best of 41, each about 1 ms: short
+/// windows are the ones a busy machine leaves uninterrupted) so that a load change
 /// moves them together.
 fn kernel_table(o: &Options, line: &mut dyn FnMut(&str)) -> Result<()> {
     let threads = rayon::current_num_threads().min(2);
     line(&format!(
-        "glint bench: isa {} (detected {}), {} samples per batch (per thread), random x and n in {N_MIN}..={N_MAX}, best of 9 interleaved rounds",
+        "glint bench: isa {} (detected {}), {} samples per batch (per thread), random x and n in {N_MIN}..={N_MAX}, best of 41 interleaved rounds",
         o.isa.name(),
         Isa::detect().name(),
         o.samples
@@ -160,7 +161,7 @@ fn kernel_table(o: &Options, line: &mut dyn FnMut(&str)) -> Result<()> {
     let mut best = vec![[f64::INFINITY; 2]; rows.len()];
     let pool1 = pool(1)?;
     let pool2 = pool(threads)?;
-    for _ in 0..9 {
+    for _ in 0..41 {
         for (b, (_, _, r)) in best.iter_mut().zip(&rows) {
             b[0] = b[0].min(r.ns(&pool1, 1));
             b[1] = b[1].min(r.ns(&pool2, threads));
@@ -252,11 +253,11 @@ impl Batch {
     }
 
     /// ns per sample of `threads` threads each running the whole batch repeatedly (about
-    /// 10 ms of work per thread): the throughput of the machine, not of one small batch
+    /// 1 ms of work per thread): the throughput of the machine, not of one small batch
     /// split (whose halves are too short for the threads to pay).
     fn ns(&self, pool: &rayon::ThreadPool, threads: usize) -> f64 {
         let len = self.x.len();
-        let reps = (10_000_000 / len.max(1)).clamp(1, 1000);
+        let reps = (1_000_000 / len.max(1)).clamp(1, 1000);
         let t = Instant::now();
         pool.install(|| {
             (0..threads).into_par_iter().for_each(|_| {
