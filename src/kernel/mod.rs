@@ -9,15 +9,22 @@
 //! - **Two paths, chosen once per kernel.** When every fraction width of the lobe chain is
 //!   ≤ 31 (the *narrow* path), every value up to 1.0 = 2^31 fits a `u32` and every product a
 //!   `u64`: the loop vectorizes with `vpmuludq` even on AVX2. Wider formats (32..=48) keep
-//!   each value in a `u64` lane and form each exact square (< 2^97) from three 32-bit limb
-//!   products (`vpmuludq` again) as a high/low pair (the *wide vector* path); a truncated or
-//!   widening squarer, and the stages after the lobe there, use scalar `u128`.
+//!   each value in a `u64` lane (the *wide vector* path): on AVX-512 IFMA each exact square
+//!   (< 2^97) is two 52-bit multiply-adds (`vpmadd52luq/huq`, the rounding constant in the
+//!   accumulator), elsewhere three 32-bit limb products (`vpmuludq`) as a high/low pair; a
+//!   truncated or widening squarer, and the stages after the lobe there, use scalar `u128`.
 //! - **Run-time ISA dispatch.** The same generic loop is compiled three times (baseline
-//!   x86-64, AVX2, AVX-512) with `#[target_feature]`; [`Kernel::new`] picks the best the CPU
-//!   has ([`Isa::detect`]), so a plain `cargo build --release` gets the vector code.
-//! - **No per-sample config branch.** Rounding is the branch-free `(p + c + ((p >> s) & e)) >> s`
-//!   of [`crate::datapath::Requant`]; which stages exist (N·L, coefficient, its form) is a
-//!   const generic, fixed per call.
+//!   x86-64, AVX2, AVX-512) with `#[target_feature]`, plus the IFMA wide lobe written with
+//!   intrinsics; [`Kernel::new`] picks the best the CPU has ([`Isa::detect`]), so a plain
+//!   `cargo build --release` gets the vector code.
+//! - **No per-sample config branch.** Rounding is branch-free: truncation a shift, the other
+//!   modes `(p + c) >> s`, half-even rounded half up and then, at an exact tie (the low `s`
+//!   bits of `p + 2^(s−1)` all zero: a mask test), the odd result made even (a masked and) —
+//!   bit-identical to the contract's `(p + c + ((p >> s) & 1)) >> s` of
+//!   [`crate::datapath::Requant`]. An exact square never rounds half-even differently from
+//!   half-down, so the squarers carry no tie term at all. Which stages exist (N·L,
+//!   coefficient, its form) and which rounding terms the chain has are const generics,
+//!   fixed per call.
 //!
 //! [`stats`] reduces a sweep row (errors against the f64 references, monotonicity, energy)
 //! with the same per-ISA compilation.
@@ -48,11 +55,15 @@ pub enum Isa {
     Avx2,
     /// AVX-512 F, BW, DQ and VL.
     Avx512,
+    /// AVX-512 as [`Isa::Avx512`] plus IFMA52 (`vpmadd52luq/huq`: exact 104-bit products of
+    /// 52-bit operands), which the wide vector path uses for its squares; every other loop
+    /// is the AVX-512 one.
+    Avx512Ifma,
 }
 
 impl Isa {
     /// Every ISA, slowest first.
-    pub const ALL: [Isa; 3] = [Isa::Scalar, Isa::Avx2, Isa::Avx512];
+    pub const ALL: [Isa; 4] = [Isa::Scalar, Isa::Avx2, Isa::Avx512, Isa::Avx512Ifma];
 
     /// The name `Kernel::isa` reports.
     pub fn name(self) -> &'static str {
@@ -60,6 +71,7 @@ impl Isa {
             Isa::Scalar => "scalar",
             Isa::Avx2 => "avx2",
             Isa::Avx512 => "avx512",
+            Isa::Avx512Ifma => "avx512ifma",
         }
     }
 
@@ -76,7 +88,7 @@ impl Isa {
             .find(|i| i.name() == name)
             .ok_or_else(|| {
                 crate::Error::Input(format!(
-                    "ISA '{name}' is unknown (allowed scalar, avx2, avx512)"
+                    "ISA '{name}' is unknown (allowed scalar, avx2, avx512, avx512ifma)"
                 ))
             })
     }
@@ -93,6 +105,10 @@ impl Isa {
                     && std::arch::is_x86_feature_detected!("avx512bw")
                     && std::arch::is_x86_feature_detected!("avx512dq")
                     && std::arch::is_x86_feature_detected!("avx512vl")
+            }
+            #[cfg(target_arch = "x86_64")]
+            Isa::Avx512Ifma => {
+                Isa::Avx512.is_available() && std::arch::is_x86_feature_detected!("avx512ifma")
             }
             #[cfg(not(target_arch = "x86_64"))]
             _ => false,
@@ -130,8 +146,9 @@ mod x86 {
 fn dispatch<J: Job>(isa: Isa, j: J) {
     match isa {
         #[cfg(target_arch = "x86_64")]
-        // SAFETY: a Kernel holds `Isa::Avx512` only if `is_available` found the features.
-        Isa::Avx512 => unsafe { x86::avx512(j) },
+        // SAFETY: a Kernel holds `Isa::Avx512` (or `Avx512Ifma`, a superset) only if
+        // `is_available` found the features.
+        Isa::Avx512 | Isa::Avx512Ifma => unsafe { x86::avx512(j) },
         #[cfg(target_arch = "x86_64")]
         // SAFETY: a Kernel holds `Isa::Avx2` only if `is_available` found AVX2.
         Isa::Avx2 => unsafe { x86::avx2(j) },
@@ -217,7 +234,8 @@ impl Job for WideLobe<'_> {
 
 struct WideEval<'a, const NL: bool, const COEF: bool> {
     p: &'a Pipeline,
-    v: Option<&'a wide::VecConsts>,
+    /// Whether the lobe is already in `io.lobe` (the vector wide loop ran first).
+    vec: bool,
     io: Io<'a, u64, u64>,
 }
 
@@ -225,16 +243,7 @@ impl<const NL: bool, const COEF: bool> Job for WideEval<'_, NL, COEF> {
     #[inline(always)]
     fn run(self) {
         let (p, io) = (self.p, self.io);
-        if self.v.is_some() {
-            // the lobe on the vector loop first, then the stages after it per sample
-            let lobe = WideLobe {
-                p,
-                v: self.v,
-                x: io.x,
-                n: io.n,
-                lobe: io.lobe,
-            };
-            lobe.run();
+        if self.vec {
             wide::eval_loop::<NL, COEF, false, true>(p, io)
         } else if wide::truncates(p) {
             wide::eval_loop::<NL, COEF, true, false>(p, io)
@@ -320,8 +329,9 @@ impl Kernel {
     }
 
     /// Whether a lobe chain wider than the narrow path's runs on the vector wide path (64-bit
-    /// lanes, exact 128-bit squares from 32-bit limbs); false for a narrow chain, and for a
-    /// truncated or widening squarer (scalar `u128`).
+    /// lanes, exact squares from 52-bit multiply-adds on [`Isa::Avx512Ifma`], else from 32-bit
+    /// limbs); false for a narrow chain, and for a truncated or widening squarer (scalar
+    /// `u128`).
     ///
     /// ```
     /// use glint::{datapath::{Config, Pipeline}, kernel::Kernel};
@@ -350,6 +360,13 @@ impl Kernel {
         assert!(x.len() == n.len() && x.len() == lobe.len());
         match &self.lobe_k {
             Some(k) => dispatch(self.isa, NarrowLobe { k, x, n, lobe }),
+            #[cfg(target_arch = "x86_64")]
+            None if self.isa == Isa::Avx512Ifma && self.wide_k.is_some() => {
+                let v = self.wide_k.as_ref().unwrap();
+                // SAFETY: a Kernel holds `Isa::Avx512Ifma` only if `is_available` found
+                // AVX-512 F/BW/DQ/VL and IFMA.
+                unsafe { wide::ifma::lobe_loop(v, x, n, lobe) }
+            }
             None => dispatch(
                 self.isa,
                 WideLobe {
@@ -410,10 +427,14 @@ impl Kernel {
         match (&self.lobe_k, &self.eval_k) {
             (Some(k), Some(e)) => self.narrow_eval(k, e, io),
             _ => {
-                let (p, v) = (&self.p, self.wide_k.as_ref());
+                let (p, vec) = (&self.p, self.wide_k.is_some());
+                if vec {
+                    // the lobe on the vector loop first, then the stages after it per sample
+                    self.lobe(io.x, io.n, &mut *io.lobe);
+                }
                 macro_rules! go {
                     ($nl:literal, $c:literal) => {
-                        dispatch(self.isa, WideEval::<$nl, $c> { p, v, io })
+                        dispatch(self.isa, WideEval::<$nl, $c> { p, vec, io })
                     };
                 }
                 match (p.nl.is_some(), p.coef.is_some()) {
