@@ -103,6 +103,10 @@ fn product_class(c: u128, s: u32) -> Option<(u128, u128)> {
 fn codes_with(p: &Pipeline, n: u16, nl: Option<u64>, kind: StageKind, v: u128) -> (u64, u64) {
     let one = 1u64 << p.f_in();
     let tap = |x: u64| {
+        if kind == StageKind::Sq4 {
+            // the last square is the lobe: the untapped evaluation (same code, no trace)
+            return p.eval_raw(x, n, nl.unwrap_or(0)).0;
+        }
         p.eval(x, n, nl)
             .expect("valid inputs")
             .taps

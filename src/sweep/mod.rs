@@ -221,7 +221,14 @@ pub fn run_config_with(
     }
     let chunks = ctx.chunks();
     let range = shard.range(chunks.len());
-    let mut part = ctx.run_range(&chunks, range.clone(), progress);
+    // the tie counts (one thread, a few bisections per n) run beside the chunks, not after
+    let (mut part, ties) = rayon::join(
+        || ctx.run_range(&chunks, range.clone(), progress),
+        || {
+            (ctx.mode == Mode::Exhaustive)
+                .then(|| crate::exact::tie_counts(&p, spec.n_lo, spec.n_hi))
+        },
+    );
     if plan == SkipPlan::ForceRerun || !skip_is_exact(&part.acc, part.skip) {
         // a skipped sample might hold a maximum (or the plan was wrong): redo without skipping
         ctx.cut.clear();
@@ -236,8 +243,6 @@ pub fn run_config_with(
         &mut a.out_cos_n,
     ];
     let exact_checked = exact::certify(&ctx, stats, &mut part.near);
-    let ties =
-        (ctx.mode == Mode::Exhaustive).then(|| crate::exact::tie_counts(&p, spec.n_lo, spec.n_hi));
     Ok(ConfigRun {
         config: p.config().clone(),
         mode: ctx.mode,
