@@ -220,6 +220,8 @@ fn reduce_wide(acc: &mut ErrRow, e: &[f64]) {
 
 pub(super) struct RowJob<'a, 'b, O> {
     pub(super) r: &'b Row<'a, O>,
+    /// See [`row_sums_zero`].
+    pub(super) zero: usize,
     pub(super) res: &'b mut RowSums,
 }
 
@@ -238,7 +240,28 @@ impl<O: Sample> Job for RowJob<'_, '_, O> {
         );
         let res = self.res;
         let mut e = [[0f64; SUB]; 4];
+        // the known-zero samples: lobe = out = 0 and cs_16 = +0, so both cs_16 errors are
+        // +0 (exact, faithful, 0 in the sums, never above a maximum) and the cos^n errors are
+        // the same expressions with the value 0
+        let z = self.zero.clamp(r.first, len);
         let mut start = r.first;
+        while start < z {
+            let m = SUB.min(z - start);
+            let cpow = &r.cpow[start..start + m];
+            let [_, e1, _, e3] = &mut e;
+            for j in 0..m {
+                let cn = cpow[j];
+                e1[j] = 0.0 - cn * r.lobe_scale;
+                e3[j] = 0.0 - r.c * cn * r.out_scale;
+            }
+            reduce(&mut res.err[1], &e1[..m], start);
+            reduce(&mut res.err[3], &e3[..m], start);
+            start += m;
+        }
+        for k in [0, 2] {
+            res.err[k].exact += (z - r.first) as u64;
+            res.err[k].faithful += (z - r.first) as u64;
+        }
         while start < len {
             let m = SUB.min(len - start);
             let (lobe, out) = (&r.lobe[start..start + m], &r.out[start..start + m]);
@@ -259,20 +282,41 @@ impl<O: Sample> Job for RowJob<'_, '_, O> {
             }
             start += m;
         }
-        // monotonicity over every pair of the row
+        // monotonicity over every pair of the row (the known-zero ones do not decrease)
         let (mut ld, mut od) = (0u64, 0u64);
-        for i in 1..len {
+        for i in self.zero.clamp(1, len.max(1))..len {
             ld += (r.lobe[i].to_u64() < r.lobe[i - 1].to_u64()) as u64;
             od += (r.out[i].to_u64() < r.out[i - 1].to_u64()) as u64;
         }
         res.lobe_dec += ld;
         res.out_dec += od;
-        res.albedo += energy(&r.out[r.first..], &r.hw_lo[r.first..], &r.hw_hi[r.first..]);
+        res.albedo += energy(&r.out[z..], &r.hw_lo[z..], &r.hw_hi[z..]);
     }
 }
 
 pub(super) fn run<O: Sample>(isa: Isa, r: &Row<O>, res: &mut RowSums) {
-    dispatch(isa, RowJob { r, res });
+    dispatch(isa, RowJob { r, zero: 0, res });
+}
+
+/// [`super::Kernel::row_sums`] of a row whose samples before index `zero` are known to have
+/// lobe = out = 0 and f64 cs_16 = +0 (the caller proves it): the same sums, bit for bit,
+/// without forming the cs_16 errors, the monotonicity pairs or the energy there.
+///
+/// ```
+/// use glint::{datapath::{Config, Pipeline}, kernel::{stats::{row_sums_zero, Row, RowSums}, Kernel}};
+/// let k = Kernel::new(&Pipeline::new(&Config::preset("q8").unwrap()).unwrap());
+/// // x = 0.75 and 0.8 at n = 1024: lobe, output and cs_16 are 0 there; cos^n is not
+/// let (lobe, out) = ([0u32, 0], [0u32, 0]);
+/// let (d, cpow) = ([0.25, 0.2], [0.75f64.powi(1024), 0.8f64.powi(1024)]);
+/// let r = Row { lobe: &lobe, out: &out, first: 0, d: &d, cpow: &cpow, hw_lo: &[1, 1],
+///     hw_hi: &[0, 0], a: 64.0, c: 1.0, lobe_scale: 256.0, out_scale: 256.0 };
+/// let (mut full, mut known) = (RowSums::default(), RowSums::default());
+/// k.row_sums(&r, &mut full);
+/// row_sums_zero(&k, &r, 2, &mut known);
+/// assert_eq!(full, known);
+/// ```
+pub fn row_sums_zero<O: Sample>(k: &super::Kernel, r: &Row<O>, zero: usize, res: &mut RowSums) {
+    dispatch(k.isa(), RowJob { r, zero, res });
 }
 
 pub(super) struct EnergyJob<'a, 'b, O> {

@@ -6,7 +6,7 @@ use super::plan::{Ctx, Part};
 use super::refs::CosPow;
 use super::stats::{ArgMax, Stats};
 use crate::datapath::{energy_weight, N_MIN};
-use crate::kernel::stats::{errors, ErrRow, Row, RowSums, Sample, WIDE_BELOW};
+use crate::kernel::stats::{errors, row_sums_zero, ErrRow, Row, RowSums, Sample, WIDE_BELOW};
 use crate::kernel::Kernel;
 use crate::reference::Model;
 use std::sync::atomic::Ordering::Relaxed;
@@ -86,8 +86,12 @@ impl<O: Buf> Block<O> {
         }
     }
 
-    /// Evaluate the codes from buffer index `r0` on at `n`.
-    fn eval(&mut self, k: &Kernel, n: u16, r0: usize) {
+    /// Evaluate the codes from buffer index `r0 + q` on at `n`; the `q` before it are known
+    /// to be 0 (lobe and output).
+    fn eval(&mut self, k: &Kernel, n: u16, r0: usize, q: usize) {
+        self.lobe[r0..r0 + q].fill(O::default());
+        self.out[r0..r0 + q].fill(O::default());
+        let r0 = r0 + q;
         self.n[r0..].fill(n);
         O::eval(
             k,
@@ -141,6 +145,20 @@ impl Layout {
             (s, 0, (self.lo - self.base) as usize)
         }
     }
+
+    /// How many codes of the row at `n` that starts at buffer index `r0` are known to be 0
+    /// without evaluating them: those below `z − 1` with `z` the row's [`Ctx::zero`] cutoff.
+    /// The code `z − 1` itself is evaluated and checked to be unlit (lobe and output are
+    /// monotone in x, so the check covers every code below it). At least the row's last code
+    /// is evaluated.
+    pub(super) fn known_zero(&self, ctx: &Ctx, n: u16, r0: usize) -> usize {
+        if ctx.cut.is_empty() {
+            return 0;
+        }
+        let z = ctx.zero[(n - N_MIN) as usize].clamp(self.lo, self.hi);
+        let rs = self.base + r0 as u64;
+        (z.saturating_sub(1).min(self.hi - 1).max(rs) - rs) as usize
+    }
 }
 
 impl Ctx {
@@ -179,20 +197,31 @@ impl Ctx {
         let lay = self.layout(lo, hi, n_lo, n_hi);
         let (start, base) = (lay.start, lay.base);
         let mut b = Block::<O>::new(self, base, hi, n_lo);
-        for n in n_lo..=n_hi {
-            let (s, r0, first) = lay.row(self, n);
-            b.eval(&self.k, n, r0);
+        let rows: Vec<_> = (n_lo..=n_hi).map(|n| lay.row(self, n)).collect();
+        // cos^n is needed from the smallest start of the rows still to come
+        let mut from: Vec<usize> = rows.iter().map(|r| r.1).collect();
+        for i in (0..from.len().saturating_sub(1)).rev() {
+            from[i] = from[i].min(from[i + 1]);
+        }
+        for (i, (n, &(s, r0, first))) in (n_lo..=n_hi).zip(&rows).enumerate() {
+            let q = lay.known_zero(self, n, r0);
+            b.eval(&self.k, n, r0, q);
             if s > lo {
                 part.skip.any = true;
-                part.skip.bad |= b.lobe[r0].to_u64() != 0 || b.out[r0].to_u64() != 0;
+            }
+            if s > lo || q > 0 {
+                // the highest code assumed unlit
+                part.skip.bad |= b.lobe[r0 + q].to_u64() != 0 || b.out[r0 + q].to_u64() != 0;
             }
             let row = b.row(self, n, r0, first);
             let mut rs = RowSums::default();
-            self.k.row_sums(&row, &mut rs);
+            row_sums_zero(&self.k, &row, q, &mut rs);
             self.add_row(part, &row, &rs, base + r0 as u64, n, s - lo);
             // every pair (x − 1, x) of start..hi; the skipped ones are (0, 0)
             part.acc.pairs += hi - start - 1;
-            b.cos.step();
+            if let Some(&f) = from.get(i + 1) {
+                b.cos.step_from(f);
+            }
         }
     }
 

@@ -56,6 +56,10 @@ pub(super) struct Ctx {
     /// Exhaustive mode: per n (index n − 16) the codes below which every sample is skipped
     /// and added in bulk (see [`Ctx::with_skip_plan`]); empty: nothing is skipped.
     pub(super) cut: Vec<u64>,
+    /// Exhaustive mode, beside `cut`: per n the codes below which lobe = out = 0 and the
+    /// f64 cs_16 is exactly 0 (`min(cs_16 end, first lit code)`, ≥ `cut`); used only while
+    /// `cut` is not empty (see `exhaustive.rs`).
+    pub(super) zero: Vec<u64>,
     /// 2W per statistic for the exact maxima (`exact.rs`; 0 until [`Ctx::windows`] is set).
     pub(super) window: [f64; 4],
     /// The largest |error| any chunk has seen so far per statistic (f64 bits; |e| ≥ 0, so
@@ -145,6 +149,7 @@ impl Ctx {
             lit: vec![],
             energy_exact: true,
             cut: vec![],
+            zero: vec![],
             window: [0.0; 4],
             seen: Default::default(),
         }
@@ -173,10 +178,10 @@ impl Ctx {
         }
         let one = self.one;
         let inv = 1.0 / one as f64;
-        self.cut = (N_MIN..=N_MAX)
+        (self.cut, self.zero) = (N_MIN..=N_MAX)
             .map(|n| {
                 if !self.spec.has_n(n) {
-                    return 0;
+                    return (0, 0);
                 }
                 let a = n as f64 / 16.0;
                 // smallest code with 1 − a·d > 0 (cs_16 > 0 from there on)
@@ -185,8 +190,9 @@ impl Ctx {
                 let c = self.coef[(n - N_MIN) as usize].abs();
                 let k = self.lobe_scale.max(c * self.out_scale);
                 if !k.is_finite() {
-                    return 0;
+                    return (0, 0);
                 }
+                let lit = self.p.first_lit(n);
                 // x/2^F < xl ⇒ (x/2^F)^n · K < SKIP_TOL / 2 (up to ~10⁻¹² relative)
                 let xl = (((SKIP_TOL / 2.0).ln() - k.ln()) / n as f64).exp();
                 let cos_end = if xl.is_finite() && xl > 0.0 {
@@ -195,13 +201,11 @@ impl Ctx {
                     0
                 };
                 let hi = cs_end.min(cos_end);
-                if hi == 0 {
-                    0
-                } else {
-                    hi.min(self.p.first_lit(n))
-                }
+                let cut = if hi == 0 { 0 } else { hi.min(lit) };
+                // a NaN coefficient makes the output's cs_16 error NaN, not 0
+                (cut, if c.is_finite() { cs_end.min(lit) } else { 0 })
             })
-            .collect();
+            .unzip();
         self
     }
 

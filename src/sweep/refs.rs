@@ -72,7 +72,14 @@ impl CosPow {
 
     /// Advance to the next n.
     pub fn step(&mut self) {
-        for (c, &x) in self.c.iter_mut().zip(&self.x) {
+        self.step_from(0);
+    }
+
+    /// Advance to the next n the cosines from index `i` on (the values before it are not
+    /// used again: they are left as they were).
+    pub fn step_from(&mut self, i: usize) {
+        let i = i.min(self.c.len());
+        for (c, &x) in self.c[i..].iter_mut().zip(&self.x[i..]) {
             *c *= x;
         }
     }
