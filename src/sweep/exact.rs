@@ -70,7 +70,7 @@ impl Near {
     }
 
     /// `M − 2W − 4u·M` at the running maximum.
-    fn threshold(&self) -> f64 {
+    pub(super) fn threshold(&self) -> f64 {
         self.max - self.window - 4.0 * U * self.max
     }
 

@@ -321,3 +321,66 @@ fn merge_row<O: Sample>(
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::super::exact::Near;
+    use super::super::plan::{Chunk, Ctx, Part};
+    use super::super::spec::{Mode, Spec};
+    use crate::datapath::{Config, Pipeline, N_MIN};
+
+    fn run(ctx: &Ctx) -> Part {
+        ctx.chunks()
+            .into_iter()
+            .map(|c| {
+                let Chunk::Block { lo, hi, n_lo, n_hi } = c else {
+                    unreachable!("an exhaustive sweep has only blocks")
+                };
+                let mut part = Part {
+                    near: ctx.window.map(Near::new),
+                    ..Part::default()
+                };
+                ctx.block::<u32>(&mut part, lo, hi, n_lo, n_hi);
+                part
+            })
+            .fold(Part::default(), Part::merge)
+    }
+
+    /// The known-zero codes (not evaluated) give the statistics of evaluating them, bit for
+    /// bit; a zero cutoff planted into the lit codes is caught by the check of the highest
+    /// code assumed unlit.
+    #[test]
+    fn known_zero_codes_are_exact_and_a_wrong_cutoff_is_caught() {
+        for name in ["q10", "q9-half-even"] {
+            let p = Pipeline::new(&Config::preset(name).unwrap()).unwrap();
+            let spec = Spec {
+                n_lo: 16,
+                n_hi: 150,
+                mode: Some(Mode::Exhaustive),
+                ..Spec::default()
+            };
+            let mut ctx = Ctx::new(&p, &spec);
+            ctx.window = ctx.windows();
+            let zero = ctx.zero.clone();
+            let known: u64 = (16..=150)
+                .map(|n| (n - N_MIN) as usize)
+                .map(|i| zero[i].saturating_sub(ctx.cut[i] + 1))
+                .sum();
+            assert!(known > 1000, "{name}: {known} known-zero samples");
+            let with = run(&ctx);
+            assert!(!with.skip.bad, "{name}");
+            // no known-zero codes beyond the skipped ones: every other code evaluated
+            ctx.zero = ctx.cut.clone();
+            let without = run(&ctx);
+            assert_eq!(with.acc, without.acc, "{name}");
+            for (n, past) in [(16u16, 1u64), (100, 1), (150, 7)] {
+                ctx.zero = zero.clone();
+                ctx.zero[(n - N_MIN) as usize] = p.first_lit(n) + past;
+                assert!(
+                    run(&ctx).skip.bad,
+                    "{name}: n {n}, {past} past the first lit"
+                );
+            }
+        }
+    }
+}

@@ -265,37 +265,56 @@ impl Run<'_> {
         let nl = ctx.nl_one.map(|v| vec![O::from_u64(v); len]);
         let mut nb = vec![0u16; len];
         let (mut lobe, mut out) = (vec![O::default(); len], vec![O::default(); len]);
+        let cs16 = self.stat.reference == Reference::Cs16;
         for n in n_lo..=n_hi {
             if self.stopped() {
                 break;
             }
             let (s, r0, first) = lay.row(ctx, n);
-            nb[r0..].fill(n);
-            let (x, nb) = (&x[r0..], &nb[r0..]);
+            // vs cs_16 the known-zero codes have error +0: only the rest is evaluated
+            let q = if cs16 { lay.known_zero(ctx, n, r0) } else { 0 };
+            let e0 = r0 + q;
+            nb[e0..].fill(n);
+            let (xq, nbq) = (&x[e0..], &nb[e0..]);
             let (c, scale, v) = match self.stat.target {
                 Target::Lobe => {
-                    O::lobe(&ctx.k, x, nb, &mut lobe[r0..]);
+                    lobe[r0..e0].fill(O::default());
+                    O::lobe(&ctx.k, xq, nbq, &mut lobe[e0..]);
                     (1.0, ctx.lobe_scale, &lobe[r0..])
                 }
                 Target::Output => {
-                    let nl = nl.as_ref().map(|v| &v[r0..]);
-                    O::eval(&ctx.k, x, nb, nl, &mut lobe[r0..], &mut out[r0..]);
+                    let nl = nl.as_ref().map(|v| &v[e0..]);
+                    out[r0..e0].fill(O::default());
+                    O::eval(&ctx.k, xq, nbq, nl, &mut lobe[e0..], &mut out[e0..]);
                     (ctx.coef[(n - N_MIN) as usize], ctx.out_scale, &out[r0..])
                 }
             };
             if s > lo {
                 part.skip.any = true;
-                part.skip.bad |= v[0].to_u64() != 0;
             }
-            let row = MaxRow {
-                v: &v[first..],
-                d: &d[r0 + first..],
-                cpow: cos.as_ref().map_or(&[][..], |c| &c.values()[r0 + first..]),
+            if s > lo || q > 0 {
+                // the highest code assumed unlit (lobe and output are monotone in x)
+                part.skip.bad |= v[q].to_u64() != 0;
+            }
+            let row = |from: usize| MaxRow {
+                v: &v[from..],
+                d: &d[r0 + from..],
+                cpow: cos.as_ref().map_or(&[][..], |c| &c.values()[r0 + from..]),
                 a: n as f64 / 16.0,
                 c,
                 scale,
             };
-            self.add_row(&mut part, &row, base + (r0 + first) as u64, n);
+            let x0 = base + (r0 + first) as u64;
+            let known = q.saturating_sub(first);
+            let rest = row(first + known);
+            let bits = ctx.k.row_max(&rest);
+            if known == 0 || self.zeros_change_nothing(&part, f64::from_bits(bits)) {
+                part.st.count += known as u64;
+                self.add_row(&mut part, &rest, bits, x0 + known as u64, n);
+            } else {
+                let full = row(first);
+                self.add_row(&mut part, &full, ctx.k.row_max(&full), x0, n);
+            }
             if let Some(c) = cos.as_mut() {
                 c.step();
             }
@@ -303,16 +322,25 @@ impl Run<'_> {
         part
     }
 
+    /// Whether a row whose first samples have error +0 and whose other samples have the
+    /// maximum |error| `m` gives the same as those others alone: `m` is above 0 (no +0 can be
+    /// or tie the maximum; false for NaN) and, if the row holds candidates for the exact
+    /// maximum, +0 is below the candidate threshold (offering it would change nothing).
+    fn zeros_change_nothing(&self, part: &MaxPart, m: f64) -> bool {
+        let seen = f64::from_bits(self.ctx.seen[self.k].load(Relaxed));
+        m > 0.0 && (!part.near.wants(m, seen) || part.near.threshold() > 0.0)
+    }
+
     /// Reduce one row (codes from `x0` on, at `n`) into `part`: its maximum and argmax, the
     /// candidates for the exact maximum, and the early exit.
-    fn add_row<O: Sample>(&self, part: &mut MaxPart, row: &MaxRow<O>, x0: u64, n: u16) {
+    /// `bits` is the row's maximum ([`Kernel::row_max`]).
+    fn add_row<O: Sample>(&self, part: &mut MaxPart, row: &MaxRow<O>, bits: u64, x0: u64, n: u16) {
         let ctx = self.ctx;
         let len = row.v.len();
         part.st.count += len as u64;
         if len == 0 {
             return;
         }
-        let bits = ctx.k.row_max(row);
         let m = f64::from_bits(bits);
         let nl = ctx.nl_one;
         let seen = &ctx.seen[self.k];
@@ -368,6 +396,42 @@ impl Run<'_> {
                 *w = Some(c);
             }
             self.stop.store(true, Relaxed);
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::plan::Ctx;
+    use super::super::spec::{Mode, Spec};
+    use super::Run;
+    use crate::datapath::{Config, Pipeline, N_MIN};
+    use crate::exact::Stat;
+
+    /// Vs cs_16 the known-zero codes are not evaluated: the maximum and argmax equal those of
+    /// evaluating them, and a zero cutoff planted into the lit codes is caught.
+    #[test]
+    fn known_zero_codes_change_nothing_and_a_wrong_cutoff_is_caught() {
+        let p = Pipeline::new(&Config::preset("q10").unwrap()).unwrap();
+        let spec = Spec {
+            n_lo: 16,
+            n_hi: 150,
+            mode: Some(Mode::Exhaustive),
+            ..Spec::default()
+        };
+        for stat in [Stat::ALL[0], Stat::ALL[2]] {
+            let mut ctx = Ctx::new(&p, &spec);
+            ctx.window = ctx.windows();
+            let zero = ctx.zero.clone();
+            let with = Run::new(&ctx, stat, None).all();
+            assert!(!with.skip.bad);
+            ctx.zero = ctx.cut.clone();
+            let without = Run::new(&ctx, stat, None).all();
+            assert_eq!(with.st, without.st, "{}", stat.name());
+            assert_eq!(with.near.max(), without.near.max(), "{}", stat.name());
+            ctx.zero = zero;
+            ctx.zero[(100 - N_MIN) as usize] = p.first_lit(100) + 1;
+            assert!(Run::new(&ctx, stat, None).all().skip.bad, "{}", stat.name());
         }
     }
 }
