@@ -8,6 +8,10 @@
 // Build and run (2 threads):
 //   g++ -O3 -march=native -fopenmp benches/cpp/floor20.cpp -o /tmp/floor20
 //   OMP_NUM_THREADS=2 /tmp/floor20
+// The inner loop is vectorized (g++ 12 `-fopt-info-vec`: "loop vectorized using 32 byte
+// vectors"; -march=native on this Xeon prefers 256-bit vectors). Adding
+// `-mprefer-vector-width=512` vectorizes it with 64-byte vectors; both builds run within a
+// few percent of each other here (BENCHMARKS.md), so either is the floor.
 // Prints the max |error|, its sum, the best wall time of 5 runs and ns per nominal sample
 // (2^20 + 1 codes x 1009 exponents). The max must equal `glint sweep --config q20-trunc
 // --exhaustive --max-error-only --stat lobe_cs16` (an f64 maximum, before glint's exact
