@@ -226,7 +226,14 @@ pub fn run_config_with(
         ))
     })?;
     let range = shard.range(total as usize);
-    let mut part = ctx.run_range(range.clone(), progress);
+    // the tie counts (one thread, a few bisections per n) run beside the chunks, not after
+    let (mut part, ties) = rayon::join(
+        || ctx.run_range(range.clone(), progress),
+        || {
+            (ctx.mode == Mode::Exhaustive)
+                .then(|| crate::exact::tie_counts(&p, spec.n_lo, spec.n_hi))
+        },
+    );
     if plan == SkipPlan::ForceRerun || !skip_is_exact(&part.acc, part.skip) {
         // a skipped sample might hold a maximum (or the plan was wrong): redo without skipping
         ctx.cut.clear();
@@ -241,8 +248,6 @@ pub fn run_config_with(
         &mut a.out_cos_n,
     ];
     let exact_checked = exact::certify(&ctx, stats, &mut part.near);
-    let ties =
-        (ctx.mode == Mode::Exhaustive).then(|| crate::exact::tie_counts(&p, spec.n_lo, spec.n_hi));
     Ok(ConfigRun {
         config: p.config().clone(),
         mode: ctx.mode,
