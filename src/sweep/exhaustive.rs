@@ -330,8 +330,8 @@ mod tests {
     use crate::datapath::{Config, Pipeline, N_MIN};
 
     fn run(ctx: &Ctx) -> Part {
-        ctx.chunks()
-            .into_iter()
+        (0..ctx.chunk_count())
+            .map(|i| ctx.chunk(i))
             .map(|c| {
                 let Chunk::Block { lo, hi, n_lo, n_hi } = c else {
                     unreachable!("an exhaustive sweep has only blocks")
