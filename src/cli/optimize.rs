@@ -7,8 +7,8 @@ use glint::hw::{self, Target};
 use glint::optimize::frontier::{self, Frontier, Measured};
 use glint::optimize::search::CostFn;
 use glint::optimize::{
-    cost_bits, output, parse_reference, search_targets, uniform_best, AreaModel, Cand, Field,
-    Found, Objective, Outcome, Problem,
+    cost_bits, input, output, parse_reference, search_targets, uniform_best, AreaModel, Cand,
+    Field, Found, InputError, Objective, Outcome, Problem,
 };
 use glint::progress::Progress;
 use glint::sweep::{parse_n_range, parse_roundings};
@@ -17,9 +17,15 @@ use std::path::{Path, PathBuf};
 
 #[derive(Args)]
 pub struct OptimizeArgs {
-    /// Input fraction bits (fixed: the input format is part of the problem).
+    /// Input fraction bits: I (fixed with --input-error exclude; with nearest or trunc every
+    /// width 4..=I is searched) or A..=B (nearest or trunc only).
     #[arg(long)]
-    in_frac: u32,
+    in_frac: String,
+    /// How the input's own quantization counts: exclude (the error at the input code),
+    /// nearest or trunc (the real cos θ anywhere in the interval that rounds or truncates to
+    /// the code; the input width is then searched too).
+    #[arg(long, default_value = "exclude")]
+    input_error: String,
     /// Lobe fraction bits (the output, fixed).
     #[arg(long)]
     out_frac: u32,
@@ -66,13 +72,19 @@ fn flag_of(f: Field) -> &'static str {
         Field::Extra => "--extra",
         Field::N => "--n",
         Field::Roundings => "--rounding",
+        Field::InputError => "--in-frac",
     }
 }
 
 fn problem(a: &OptimizeArgs) -> Result<Problem> {
     let (lo, hi) = parse_n_range(&a.n).map_err(super::flag("--n"))?;
+    let input_error = InputError::parse(&a.input_error).map_err(super::flag("--input-error"))?;
+    let (in_lo, in_hi) =
+        input::in_fracs(&a.in_frac, input_error).map_err(super::flag("--in-frac"))?;
     let pr = Problem {
-        in_frac: a.in_frac,
+        in_frac: in_hi,
+        in_frac_min: in_lo,
+        input_error,
         out_frac: a.out_frac,
         target_lsb: a.target_lsb,
         n: lo..=hi,
@@ -120,7 +132,13 @@ pub fn run(a: OptimizeArgs) -> Result<i32> {
         .zip(&all)
         .filter_map(|(t, o)| Some((t, o.winner.clone()?)))
         .collect();
-    let uniform = uniform_best(&pr, &cost)?.winner;
+    // the uniform comparison has the winner's input format
+    let at = Problem {
+        in_frac: win.cand.in_frac,
+        in_frac_min: win.cand.in_frac,
+        ..pr.clone()
+    };
+    let uniform = uniform_best(&at, &cost)?.winner;
     let mut front = Frontier::new(obj, pr.target_lsb, &found, uniform.as_ref());
     front.model = model.clone();
     if !a.no_hw && !std::env::var("GLINT_NO_HW").is_ok_and(|v| !v.is_empty() && v != "0") {
@@ -193,7 +211,8 @@ fn confirm(out: &Path, obj: Objective, win: &Found, uniform: Option<&Found>) -> 
 fn summary(win: &Found, front: &Frontier, main: &Outcome) {
     let s = &main.stats;
     outln!(
-        "best: {} (cost {:.0}, {} bits), max error {:.4} LSB at x code {:#x}, n {} ({} of {} configs visited: {} screened, {} early exits, {} complete sweeps) -> {}",
+        "best: UQ1.{} in, {} (cost {:.0}, {} bits), max error {:.4} LSB at x code {:#x}, n {} ({} of {} configs visited: {} screened, {} early exits, {} complete sweeps) -> {}",
+        win.cand.in_frac,
         frontier::label(&win.cand),
         win.cost,
         win.bits,

@@ -50,6 +50,21 @@ pub fn first_lit_code(f_in: u32, n: u16) -> u64 {
 /// (`sweep::max_error`); with `limit`, it may stop at the first sample over it (the result is
 /// then incomplete: that sample's error, a lower bound of the max).
 pub fn measure(p: &Pipeline, pr: &super::Problem, limit: Option<f64>) -> crate::Result<Measure> {
+    if pr.input_error != super::InputError::Exclude {
+        let q = super::input::max_error_quantized(
+            p,
+            pr.n.clone(),
+            pr.reference,
+            pr.input_error,
+            limit,
+        )?;
+        return Ok(Measure {
+            lsb: q.max_lsb,
+            x: q.x,
+            n: q.n,
+            complete: !q.stopped_early,
+        });
+    }
     let stat = Stat {
         target: Target::Lobe,
         reference: pr.reference,

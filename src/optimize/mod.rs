@@ -33,6 +33,7 @@ pub mod area;
 pub mod cost;
 pub mod eval;
 pub mod frontier;
+pub mod input;
 pub mod output;
 pub mod search;
 pub mod space;
@@ -40,6 +41,7 @@ pub mod space;
 pub use area::{AreaModel, Objective};
 pub use cost::{cost_bits, Features};
 pub use eval::Measure;
+pub use input::InputError;
 pub use search::{
     search, search_targets, search_unpruned, uniform_best, Found, Outcome, SearchStats,
 };
@@ -67,8 +69,13 @@ pub fn parse_reference(s: &str) -> crate::Result<Reference> {
 /// What to search.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Problem {
-    /// Input fraction bits I.
+    /// Input fraction bits I: the widest input searched (the only one with
+    /// [`InputError::Exclude`]).
     pub in_frac: u32,
+    /// The narrowest input searched (= `in_frac` with [`InputError::Exclude`]).
+    pub in_frac_min: u32,
+    /// Whether the error counts the input's own quantization ([`input`]).
+    pub input_error: InputError,
     /// Lobe fraction bits F.
     pub out_frac: u32,
     /// The target: max error ≤ this many LSB of 2^−F.
@@ -100,6 +107,8 @@ pub enum Field {
     N,
     /// `roundings`.
     Roundings,
+    /// `in_frac_min` with `input_error`.
+    InputError,
 }
 
 impl Field {
@@ -112,6 +121,7 @@ impl Field {
             Field::Extra => "the extra internal bits",
             Field::N => "the exponent range",
             Field::Roundings => "the rounding modes",
+            Field::InputError => "the input width range",
         }
     }
 }
@@ -151,6 +161,8 @@ impl Problem {
     pub fn new(in_frac: u32, out_frac: u32, target_lsb: f64) -> Problem {
         Problem {
             in_frac,
+            in_frac_min: in_frac,
+            input_error: InputError::Exclude,
             out_frac,
             target_lsb,
             n: N_MIN..=N_MAX,
@@ -161,9 +173,10 @@ impl Problem {
         }
     }
 
-    /// The input widths searched (the given one: the input format is part of the problem).
+    /// The input widths searched: `in_frac_min..=in_frac` (the given one with
+    /// [`InputError::Exclude`]: measured at the code, a narrower input only looks better).
     pub fn in_fracs(&self) -> RangeInclusive<u32> {
-        self.in_frac..=self.in_frac
+        self.in_frac_min..=self.in_frac
     }
 
     /// Check the problem: the bad field and its value.
@@ -179,12 +192,31 @@ impl Problem {
             );
         }
         for (field, f) in [
+            (Field::InFrac, self.in_frac_min),
             (Field::InFrac, self.in_frac),
             (Field::OutFrac, self.out_frac),
         ] {
             if !FRAC_RANGE.contains(&f) {
                 return bad(field, format!("{f} is out of range (allowed 4..=24)"));
             }
+        }
+        if self.in_frac_min > self.in_frac {
+            return bad(
+                Field::InFrac,
+                format!(
+                    "{}..={} is an empty range (allowed A..=B with A <= B)",
+                    self.in_frac_min, self.in_frac
+                ),
+            );
+        }
+        if self.input_error == InputError::Exclude && self.in_frac_min != self.in_frac {
+            return bad(
+                Field::InputError,
+                format!(
+                    "{}..={} is searched only when the input's quantization counts (nearest or trunc; measured at the code, a narrower input only looks better)",
+                    self.in_frac_min, self.in_frac
+                ),
+            );
         }
         if self.out_frac + self.extra > MAX_INTERNAL {
             return bad(

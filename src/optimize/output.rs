@@ -14,7 +14,7 @@ pub fn best_config(pr: &Problem, f: &Found) -> Config {
     let mut cfg = f.config.clone();
     cfg.name = format!(
         "optimize-i{}-f{}-e{}",
-        pr.in_frac, pr.out_frac, pr.target_lsb
+        f.cand.in_frac, pr.out_frac, pr.target_lsb
     );
     cfg
 }
@@ -28,6 +28,7 @@ pub fn proof_json(pr: &Problem, f: &Found, stats: &SearchStats, best: &str) -> S
     let v = serde_json::json!({
         "config": best_config(pr, f),
         "reference": pr.reference.name(),
+        "input_error": pr.input_error.name(),
         "target_lsb": pr.target_lsb,
         "n": [pr.n.start(), pr.n.end()],
         "samples": codes * ns,

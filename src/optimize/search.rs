@@ -1,9 +1,8 @@
 //! The cost-ordered search, pruned ([`search`]) and plain ([`search_unpruned`]), the uniform
 //! comparison ([`uniform_best`]) and the reference's floor ([`reference_floor`]).
 
-use super::eval::{
-    cand_bound_lsb, cand_error_at, first_lit_code, measure, reference_lsb, Compensations, Measure,
-};
+use super::eval::{cand_bound_lsb, first_lit_code, measure, reference_lsb, Compensations, Measure};
+use super::input::{cand_error_at, Widths};
 use super::space::{points_at, width_tuples, Cand};
 use super::{cost_bits, Problem, Reference};
 use crate::datapath::{Config, Pipeline};
@@ -131,12 +130,19 @@ pub fn reference_floor(pr: &Problem) -> Floor {
 /// The cut: the lowest cost of an untruncated point whose analytic bound is ≤ the target;
 /// and the least bound of an untruncated point (truncation only adds to the bound) with the
 /// point.
-fn bound_cut(pr: &Problem, cost: CostFn, comp: &Compensations) -> (Option<f64>, f64, Cand) {
+fn bound_cut(
+    pr: &Problem,
+    cost: CostFn,
+    comp: &Compensations,
+    wd: &Widths,
+) -> (Option<f64>, f64, Cand) {
     let mut cut: Option<f64> = None;
     let mut least = (f64::INFINITY, None);
     let mut untruncated = pr.clone();
     untruncated.allow_truncation = false;
     for i in pr.in_fracs() {
+        // the input's quantization adds at most this (0 at the code)
+        let q = wd.quant(i);
         for fr in width_tuples(pr) {
             let mut pts = vec![];
             points_at(&untruncated, i, fr, &mut pts);
@@ -145,7 +151,7 @@ fn bound_cut(pr: &Problem, cost: CostFn, comp: &Compensations) -> (Option<f64>, 
                 if b < least.0 {
                     least = (b, Some(c));
                 }
-                if b <= pr.target_lsb && cut.is_none_or(|u| k < u) {
+                if b + q <= pr.target_lsb && cut.is_none_or(|u| k < u) {
                     cut = Some(k);
                 }
             }
@@ -177,16 +183,21 @@ fn sorted_candidates(pr: &Problem, cost: CostFn, cut: Option<f64>) -> (usize, Ve
     (space, all)
 }
 
-/// Samples that failed earlier points, most recent first.
+/// Samples that failed earlier points, most recent first (the code as a fraction of
+/// [`HARD_FRAC`] bits, so that it carries over to every input width).
 struct Hard(Vec<(u64, u16)>);
+
+/// The input grid the hard samples are kept on (the widest input).
+const HARD_FRAC: u32 = *super::FRAC_RANGE.end();
 
 impl Hard {
     const CAP: usize = 64;
 
     /// The error at the first sample over `target` for `c`, that sample moved to the front.
-    fn fails(&mut self, c: &Cand, comp: &Compensations, r: Reference, target: f64) -> Option<f64> {
+    fn fails(&mut self, c: &Cand, comp: &Compensations, pr: &Problem) -> Option<f64> {
+        let target = pr.target_lsb;
         let (i, e) = self.0.iter().enumerate().find_map(|(i, &(x, n))| {
-            let e = cand_error_at(c, comp, r, x, n);
+            let e = cand_error_at(c, comp, pr, x >> (HARD_FRAC - c.in_frac), n);
             (e > target).then_some((i, e))
         })?;
         let s = self.0.remove(i);
@@ -221,14 +232,22 @@ pub fn search_targets(
     progress: &mut dyn FnMut(usize, usize),
 ) -> Result<Vec<Outcome>> {
     pr.check()?;
+    let largest = targets.iter().copied().fold(0.0, f64::max);
+    let wd = match Widths::new(pr, largest) {
+        Ok(w) => w,
+        Err(f) => {
+            let why = |&t| Outcome::impossible(super::input::input_impossible(pr, t, &f));
+            return Ok(targets.iter().map(why).collect());
+        }
+    };
+    let pr = &wd.problem;
     let comp = Compensations::new();
-    let floor = reference_floor(pr);
     let lowest = targets.iter().copied().fold(f64::INFINITY, f64::min);
     let low = Problem {
         target_lsb: lowest,
         ..pr.clone()
     };
-    let (cut, least, least_at) = bound_cut(&low, cost, &comp);
+    let (cut, least, least_at) = bound_cut(&low, cost, &comp, &wd);
     let (space, cands) = sorted_candidates(pr, cost, cut);
     let total = cands.len() * targets.len();
     // the largest target first: a sample over a larger target is over every smaller one, so
@@ -242,21 +261,15 @@ pub fn search_targets(
             target_lsb: targets[ti],
             ..pr.clone()
         };
-        if let Some(why) = impossible(&p, &floor, least) {
-            let stats = SearchStats::default();
-            out[ti] = Some(Outcome {
-                winner: None,
-                closest: None,
-                impossible: Some(why),
-                stats,
-            });
+        if let Some(why) = wd.impossible(&p, least) {
+            out[ti] = Some(Outcome::impossible(why));
             continue;
         }
         let base = j * cands.len();
         let mut prog = |i: usize| progress(base + i, total);
         let ctx = Walk {
             cands: &cands,
-            floor: &floor,
+            floor: &wd,
             comp: &comp,
             least_at,
         };
@@ -276,7 +289,7 @@ pub fn search_targets(
 /// What every walk shares.
 struct Walk<'a> {
     cands: &'a [(f64, u64)],
-    floor: &'a Floor,
+    floor: &'a Widths,
     comp: &'a Compensations,
     least_at: Cand,
 }
@@ -299,10 +312,11 @@ fn walk(
         }
         let c = Cand::unpack(code, pr.out_frac);
         st.visited = i + 1;
-        let lb = if floor.approx_lsb > 0.0 && floor.of(cand_bound_lsb(&c, comp)) > pr.target_lsb {
+        let lb = if floor.may_reject() && floor.lower(&c, cand_bound_lsb(&c, comp)) > pr.target_lsb
+        {
             st.lower_bound += 1;
-            floor.of(cand_bound_lsb(&c, comp))
-        } else if let Some(e) = hard.fails(&c, comp, pr.reference, pr.target_lsb) {
+            floor.lower(&c, cand_bound_lsb(&c, comp))
+        } else if let Some(e) = hard.fails(&c, comp, pr) {
             st.screened += 1;
             e
         } else {
@@ -320,7 +334,7 @@ fn walk(
                     stats: st,
                 });
             }
-            hard.push((m.x, m.n));
+            hard.push((m.x << (HARD_FRAC - c.in_frac), m.n));
             m.lsb
         };
         if near.len() < 8 || lb < near[7].0 {
@@ -347,6 +361,16 @@ fn keep_closest(closest: &mut Option<Found>, f: Found) {
 }
 
 impl Outcome {
+    /// The target is impossible (nothing searched): why.
+    fn impossible(why: String) -> Outcome {
+        Outcome {
+            winner: None,
+            closest: None,
+            impossible: Some(why),
+            stats: SearchStats::default(),
+        }
+    }
+
     /// No point met the target: the closest one found.
     fn none_meeting(closest: Option<Found>, stats: SearchStats) -> Outcome {
         Outcome {

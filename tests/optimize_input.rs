@@ -1,0 +1,254 @@
+//! `--input-error`: the max error with the input's own quantization against a brute-force
+//! recomputation written here (every code, both end points of its interval, f64 references
+//! from `glint::reference`); the nonsense case (at the code a 1-bit input looks better, with
+//! quantization it does not); the width search against a brute force over the space; the
+//! floors; bad values exit 2, impossible targets exit 1 at once.
+
+use glint::datapath::{Compensation, Config, Pipeline, StageSpec};
+use glint::format::Round;
+use glint::optimize::input::{input_floor, max_error_quantized, quant_bound_lsb};
+use glint::optimize::{candidates, cost_bits, search, space, Cand, InputError, Problem, Reference};
+use glint::reference::cs16;
+
+mod common;
+
+/// The real inputs of code k of UQ1.I under `mode`, written out here: (lowest, highest).
+fn interval(mode: InputError, k: u64, f_in: u32) -> (f64, f64) {
+    let (h, kf) = ((-(f_in as f64)).exp2(), k as f64);
+    let clip = |v: f64| v.clamp(0.0, 1.0);
+    match mode {
+        InputError::Exclude => (kf * h, kf * h),
+        InputError::Nearest => (clip((kf - 0.5) * h), clip((kf + 0.5) * h)),
+        InputError::Trunc => (kf * h, clip((kf + 1.0) * h)),
+    }
+}
+
+fn reference(r: Reference, x: f64, n: u16) -> f64 {
+    match r {
+        Reference::Cs16 => cs16(x, n as f64),
+        Reference::CosN => x.powi(n as i32),
+    }
+}
+
+/// Brute force: every code and n by `Pipeline::eval`, the error at both end points of the
+/// code's interval; (max, code, n) of the first maximum in (n, code) order.
+fn brute(
+    c: &Config,
+    n: std::ops::RangeInclusive<u16>,
+    r: Reference,
+    m: InputError,
+) -> (f64, u64, u16) {
+    let p = Pipeline::new(c).unwrap();
+    let (fi, scale) = (p.f_in(), (p.sq()[3].to as f64).exp2());
+    let mut worst = (-1.0, 0, 0);
+    for nn in n {
+        for k in 0..=1u64 << fi {
+            let l = p.eval(k, nn, None).unwrap().lobe as f64;
+            let (a, b) = interval(m, k, fi);
+            let e = [a, b]
+                .iter()
+                .map(|&x| (l - reference(r, x, nn) * scale).abs())
+                .fold(0.0, f64::max);
+            if e > worst.0 + 1e-9 {
+                worst = (e, k, nn);
+            }
+        }
+    }
+    worst
+}
+
+/// A lobe config: input I, mul and sq1..sq3 `w` bits, sq4 F, one rounding, sq2 truncated.
+fn config(i: u32, w: u32, f: u32, r: Round, truncate: bool) -> Config {
+    let mut c = Cand::uniform(i, f, w, r).config("t");
+    if truncate {
+        c.square[1] = StageSpec {
+            truncate: Some(w / 2),
+            compensation: Some(Compensation::Mean),
+            ..StageSpec::new(w, r)
+        };
+    }
+    c
+}
+
+#[test]
+fn the_quantized_max_error_equals_a_brute_force_recomputation() {
+    let mut checked = 0;
+    for (i, w, f, r, t) in [
+        (6, 8, 6, Round::HalfUp, false),
+        (7, 9, 6, Round::Trunc, true),
+        (5, 7, 7, Round::HalfEven, false),
+        (8, 10, 6, Round::HalfUp, true),
+    ] {
+        let c = config(i, w, f, r, t);
+        let p = Pipeline::new(&c).unwrap();
+        for reference in [Reference::Cs16, Reference::CosN] {
+            for mode in InputError::ALL {
+                let ns = 16..=60;
+                let q = max_error_quantized(&p, ns.clone(), reference, mode, None).unwrap();
+                let (e, x, n) = brute(&c, ns.clone(), reference, mode);
+                let what = format!("{c:?} {reference:?} {mode:?}");
+                assert!((q.max_lsb - e).abs() < 1e-9, "{what}: {} vs {e}", q.max_lsb);
+                assert_eq!((q.x, q.n), (x, n), "{what}: the first argmax");
+                assert!(!q.stopped_early && (q.err_lsb.abs() - q.max_lsb).abs() < 1e-12);
+                // the end point named is one of the code's
+                let (lo, hi) = interval(mode, q.x, i);
+                let at = q.at as f64 / ((i + 1) as f64).exp2();
+                assert!(at == lo || at == hi, "{what}: {at} not in {lo}, {hi}");
+                // the early exit stops at a sample over the threshold
+                let s = max_error_quantized(&p, ns, reference, mode, Some(e / 2.0)).unwrap();
+                assert!(s.stopped_early && s.max_lsb > e / 2.0 && s.max_lsb <= e + 1e-9);
+                checked += 1;
+            }
+        }
+    }
+    assert_eq!(checked, 24);
+}
+
+/// The nonsense case: at the input code a 1-bit input looks better than a 16-bit
+/// one; counting the input's quantization it is far worse.
+#[test]
+fn a_one_bit_input_looks_better_only_at_the_code() {
+    let ns = 16..=64;
+    let err = |i: u32, mode| {
+        let p = Pipeline::new(&config(i, 20, 12, Round::HalfUp, false)).unwrap();
+        max_error_quantized(&p, ns.clone(), Reference::Cs16, mode, None)
+            .unwrap()
+            .max_lsb
+    };
+    let (one, wide) = (err(1, InputError::Exclude), err(16, InputError::Exclude));
+    assert!(
+        one < 0.1 && one < wide,
+        "exclude: 1 bit {one} vs 16 bits {wide}"
+    );
+    for mode in [InputError::Nearest, InputError::Trunc] {
+        let (one, wide) = (err(1, mode), err(16, mode));
+        assert!(
+            one > 100.0 * wide && wide < 5.0,
+            "{mode:?}: 1 bit {one} vs 16 bits {wide}"
+        );
+    }
+}
+
+/// The floor is a lower bound of every config's error at its width, and the analytic bound
+/// plus the quantization bound an upper bound.
+#[test]
+fn the_floors_and_bounds_enclose_the_measured_errors() {
+    let ns = 16..=40;
+    for mode in [InputError::Nearest, InputError::Trunc] {
+        for (i, w) in [(5, 8), (7, 9), (9, 11)] {
+            let p = Pipeline::new(&config(i, w, 6, Round::HalfUp, false)).unwrap();
+            let q = max_error_quantized(&p, ns.clone(), Reference::Cs16, mode, None).unwrap();
+            let fl = input_floor(Reference::Cs16, mode, i, 6, ns.clone());
+            let ub = p.lobe_error_bound() * 64.0 + quant_bound_lsb(Reference::Cs16, mode, i, 6, 40);
+            assert!(
+                fl.lsb > 0.0 && fl.lsb <= q.max_lsb,
+                "{mode:?} {i}: floor {fl:?} vs {}",
+                q.max_lsb
+            );
+            assert!(q.max_lsb <= ub, "{mode:?} {i}: {} > bound {ub}", q.max_lsb);
+        }
+    }
+}
+
+#[test]
+fn the_width_search_equals_a_brute_force_over_the_space() {
+    for (mode, target) in [(InputError::Nearest, 3.0), (InputError::Trunc, 3.0)] {
+        let pr = Problem {
+            n: 16..=18,
+            extra: 2,
+            in_frac_min: 4,
+            input_error: mode,
+            ..Problem::new(8, 4, target)
+        };
+        let mut all: Vec<(u64, Config)> = space(&pr)
+            .into_iter()
+            .zip(candidates(&pr))
+            .map(|(c, k)| (cost_bits(&k), c))
+            .collect();
+        all.sort_by_key(|(k, _)| *k);
+        let best = all
+            .into_iter()
+            .find(|(_, c)| brute(c, pr.n.clone(), pr.reference, mode).0 <= target + 1e-9);
+        let bits = |c: &Cand| cost_bits(c) as f64;
+        let o = search(&pr, &bits, &mut |_, _| {}).unwrap();
+        let (Some((cost, c)), Some(f)) = (best, o.winner) else {
+            panic!("{mode:?}: no winner");
+        };
+        assert_eq!((f.bits, &f.config), (cost, &c), "{mode:?}");
+        // the input width is searched: the winner is not the widest nor the narrowest
+        assert!(
+            f.cand.in_frac > 4 && f.cand.in_frac < 8,
+            "{mode:?}: {:?}",
+            f.cand
+        );
+        let (e, x, n) = brute(&f.config, pr.n.clone(), pr.reference, mode);
+        assert!((f.error.lsb - e).abs() < 1e-9 && (f.error.x, f.error.n) == (x, n));
+    }
+}
+
+#[test]
+fn bad_input_error_values_exit_2_and_impossible_targets_exit_1() {
+    let out = std::env::temp_dir().join(format!("glint-opt-inerr-{}", std::process::id()));
+    let o = out.to_str().unwrap();
+    for (args, want) in [
+        (
+            vec!["--in-frac", "8", "--input-error", "round"],
+            "--input-error: 'round' is not an input-error mode",
+        ),
+        (
+            vec!["--in-frac", "6..=8"],
+            "--in-frac 6..=8 is searched only when",
+        ),
+        (
+            vec!["--in-frac", "8..=6", "--input-error", "trunc"],
+            "--in-frac 8..=6 is an empty range",
+        ),
+        (
+            vec!["--in-frac", "3..=8", "--input-error", "nearest"],
+            "--in-frac 3 is out of range",
+        ),
+        (
+            vec!["--in-frac", "8..9", "--input-error", "nearest"],
+            "--in-frac: '8..9' is not an input width",
+        ),
+    ] {
+        let mut a = vec![
+            "optimize",
+            "--out-frac",
+            "6",
+            "--target-lsb",
+            "1",
+            "--out",
+            o,
+        ];
+        a.extend(args);
+        let (code, _, err) = common::glint(&a);
+        assert_eq!(code, 2, "{err}");
+        assert!(
+            err.contains(want) && err.trim().lines().count() == 1,
+            "{want}: {err}"
+        );
+    }
+    // the input's quantization alone is over the target at every width searched: at once
+    let (code, _, err) = common::glint(&[
+        "optimize",
+        "--in-frac",
+        "16",
+        "--out-frac",
+        "12",
+        "--target-lsb",
+        "1",
+        "--input-error",
+        "nearest",
+        "--out",
+        o,
+    ]);
+    assert_eq!(code, 1, "{err}");
+    assert!(
+        err.contains("impossible with input error nearest at 16 input bits")
+            && err.contains("it needs at least 22 input bits")
+            && err.trim().lines().count() == 1,
+        "{err}"
+    );
+    assert!(!out.exists(), "nothing written");
+}
