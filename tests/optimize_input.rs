@@ -252,3 +252,126 @@ fn bad_input_error_values_exit_2_and_impossible_targets_exit_1() {
     );
     assert!(!out.exists(), "nothing written");
 }
+
+/// `--model`: best.json carries the model's coefficient stage (and N·L multiply), the lobe's
+/// error is unchanged (`glint sweep --exhaustive` of best.json confirms it), the fixed
+/// stages count in the cost, and the other commands take the file as it is.
+#[test]
+fn a_model_s_best_json_is_usable_by_the_other_commands() {
+    let dir = std::env::temp_dir().join(format!("glint-opt-model-{}", std::process::id()));
+    let d = |s: &str| dir.join(s).to_str().unwrap().to_string();
+    let base = [
+        "optimize",
+        "--out-frac",
+        "5",
+        "--target-lsb",
+        "2",
+        "--n",
+        "16..=24",
+        "--extra",
+        "3",
+        "--no-hw",
+        "--quiet",
+    ];
+    let cost = |stdout: &str| -> f64 {
+        let c = stdout.split("(cost ").nth(1).unwrap();
+        c[..c.find(',').unwrap()].parse().unwrap()
+    };
+    let run = |extra: &[&str], out: &str| {
+        let mut a: Vec<&str> = base.to_vec();
+        a.extend(extra);
+        a.extend(["--out", out]);
+        let (code, stdout, err) = common::glint(&a);
+        assert_eq!(code, 0, "{extra:?}: {err}");
+        stdout
+    };
+    let plain = run(&["--in-frac", "7"], &d("plain"));
+    let lobe = run(
+        &["--in-frac", "7", "--model", "phong-modified"],
+        &d("model"),
+    );
+    assert!(cost(&lobe) > cost(&plain), "{plain} / {lobe}");
+    let quant = run(
+        &[
+            "--in-frac",
+            "5..=9",
+            "--input-error",
+            "trunc",
+            "--model",
+            "blinn-phong",
+        ],
+        &d("quant"),
+    );
+    assert!(quant.starts_with("best: UQ1."), "{quant}");
+    for (sub, model, nl) in [
+        ("model", "phong-modified", true),
+        ("quant", "blinn-phong", false),
+    ] {
+        let best = d(&format!("{sub}/best.json"));
+        let cfg: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(&best).unwrap()).unwrap();
+        assert_eq!(cfg["model"], model);
+        assert!(
+            cfg["coef_mul"].is_object() && cfg["nl"].is_object() == nl,
+            "{cfg}"
+        );
+        let proof: serde_json::Value = serde_json::from_str(
+            &std::fs::read_to_string(d(&format!("{sub}/proof.json"))).unwrap(),
+        )
+        .unwrap();
+        let s = d(&format!("{sub}-sweep"));
+        let (code, _, err) = common::glint(&[
+            "sweep",
+            "--config",
+            &best,
+            "--exhaustive",
+            "--n",
+            "16..=24",
+            "--out",
+            &s,
+            "--quiet",
+        ]);
+        assert_eq!(code, 0, "{err}");
+        let rep: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(format!("{s}/report.json")).unwrap())
+                .unwrap();
+        let swept = rep["configs"][0]["vs_cs16"]["max_lsb"].as_f64().unwrap();
+        if sub == "model" {
+            // at the code, the sweep's lobe error is the optimizer's
+            assert_eq!(swept, proof["max_error_lsb"].as_f64().unwrap());
+        } else {
+            // the quantized error is at least the error at the code
+            assert!(swept <= proof["max_error_lsb"].as_f64().unwrap() && swept > 0.0);
+        }
+        let (code, _, err) = common::glint(&[
+            "vectors",
+            "--config",
+            &best,
+            "--count",
+            "5000",
+            "--out",
+            &d(&format!("{sub}-vec")),
+        ]);
+        assert_eq!(code, 0, "{err}");
+    }
+    let (code, _, err) = common::glint(&[
+        "optimize",
+        "--in-frac",
+        "7",
+        "--out-frac",
+        "5",
+        "--target-lsb",
+        "2",
+        "--model",
+        "lambert",
+        "--out",
+        &d("bad"),
+    ]);
+    assert_eq!(code, 2);
+    assert!(
+        err.contains("--model: unknown model 'lambert'") && err.trim().lines().count() == 1,
+        "{err}"
+    );
+    assert!(!dir.join("bad").exists());
+    std::fs::remove_dir_all(&dir).unwrap();
+}

@@ -5,12 +5,15 @@
 use clap::Args;
 use glint::hw::{self, Target};
 use glint::optimize::frontier::{self, Frontier, Measured};
+use glint::optimize::model::{model_features, with_model};
 use glint::optimize::search::CostFn;
+use glint::optimize::Features;
 use glint::optimize::{
     cost_bits, input, output, parse_reference, search_targets, uniform_best, AreaModel, Cand,
     Field, Found, InputError, Objective, Outcome, Problem,
 };
 use glint::progress::Progress;
+use glint::reference::Model;
 use glint::sweep::{parse_n_range, parse_roundings};
 use glint::{Error, Result};
 use std::path::{Path, PathBuf};
@@ -48,6 +51,11 @@ pub struct OptimizeArgs {
     /// error).
     #[arg(long, default_value = "cs16")]
     reference: String,
+    /// The shading model of best.json (phong, phong-modified, blinn-phong, …): its
+    /// coefficient multiply (and N·L multiply) follow the searched lobe and count in the
+    /// cost; the target stays on the lobe. Default: the lobe alone, no coefficient stage.
+    #[arg(long)]
+    model: Option<String>,
     /// What to minimize: ice40-luts or ecp5 (area models fitted to `glint hw`), or bits.
     #[arg(long, default_value = "ice40-luts")]
     objective: String,
@@ -117,16 +125,30 @@ fn run_search(pr: &Problem, cost: CostFn, quiet: bool) -> Result<Vec<Outcome>> {
 pub fn run(a: OptimizeArgs) -> Result<i32> {
     let pr = problem(&a)?;
     let obj = Objective::parse(&a.objective).map_err(super::flag("--objective"))?;
+    let shading = a
+        .model
+        .as_deref()
+        .map(|m| {
+            m.parse::<Model>()
+                .map_err(|e| Error::Input(format!("--model: {e}")))
+        })
+        .transpose()?;
     let model = obj.target().map(AreaModel::calibrated).transpose()?;
-    let cost = |c: &Cand| match &model {
-        Some(m) => m.luts(c),
-        None => cost_bits(c) as f64,
+    let cost = |c: &Cand| {
+        let extra = shading.map(|s| model_features(s, c.in_frac, c.fracs[4]));
+        match &model {
+            Some(m) => m.luts(c) + extra.map_or(0.0, |x| dot3(&m.coef, &x)),
+            None => (cost_bits(c) as f64) + extra.map_or(0.0, |x| x.pp + x.adder + x.reg),
+        }
     };
     let all = run_search(&pr, &cost, a.quiet)?;
     let main = &all[0];
-    let Some(win) = main.winner.clone() else {
+    let Some(mut win) = main.winner.clone() else {
         return Ok(no_winner(&pr, main));
     };
+    if let Some(s) = shading {
+        win.config = with_model(&win.config, s);
+    }
     let found: Vec<(f64, Found)> = frontier::targets(pr.target_lsb)
         .into_iter()
         .zip(&all)
@@ -138,7 +160,10 @@ pub fn run(a: OptimizeArgs) -> Result<i32> {
         in_frac_min: win.cand.in_frac,
         ..pr.clone()
     };
-    let uniform = uniform_best(&at, &cost)?.winner;
+    let mut uniform = uniform_best(&at, &cost)?.winner;
+    if let (Some(s), Some(u)) = (shading, uniform.as_mut()) {
+        u.config = with_model(&u.config, s);
+    }
     let mut front = Frontier::new(obj, pr.target_lsb, &found, uniform.as_ref());
     front.model = model.clone();
     if !a.no_hw && !std::env::var("GLINT_NO_HW").is_ok_and(|v| !v.is_empty() && v != "0") {
@@ -241,4 +266,9 @@ fn summary(win: &Found, front: &Frontier, main: &Outcome) {
             m.uniform_lut4.map_or("–".into(), |v| v.to_string())
         );
     }
+}
+
+/// The area model's LUT4 of a stage's bit counts (no constant).
+fn dot3(coef: &[f64; 4], x: &Features) -> f64 {
+    coef[0] * x.pp + coef[1] * x.adder + coef[2] * x.reg
 }

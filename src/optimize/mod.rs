@@ -34,6 +34,7 @@ pub mod cost;
 pub mod eval;
 pub mod frontier;
 pub mod input;
+pub mod model;
 pub mod output;
 pub mod search;
 pub mod space;
