@@ -221,8 +221,56 @@ fn bad_problems_are_one_line_errors_exit_2() {
             vec!["--target-lsb", "1", "--objective", "luts"],
             "--objective",
         ),
+        (
+            vec!["--target-lsb", "1", "--input-error", "round"],
+            "--input-error: 'round' is not an input-error mode",
+        ),
+        (
+            vec!["--target-lsb", "1", "--in-frac", "6..=8"],
+            "--in-frac 6..=8 is searched only when",
+        ),
+        (
+            vec![
+                "--target-lsb",
+                "1",
+                "--in-frac",
+                "8..=6",
+                "--input-error",
+                "trunc",
+            ],
+            "--in-frac 8..=6 is an empty range",
+        ),
+        (
+            vec![
+                "--target-lsb",
+                "1",
+                "--in-frac",
+                "3..=8",
+                "--input-error",
+                "nearest",
+            ],
+            "--in-frac 3 is out of range",
+        ),
+        (
+            vec![
+                "--target-lsb",
+                "1",
+                "--in-frac",
+                "8..9",
+                "--input-error",
+                "nearest",
+            ],
+            "--in-frac: '8..9' is not an input width",
+        ),
+        (
+            vec!["--target-lsb", "1", "--model", "lambert"],
+            "--model: unknown model 'lambert'",
+        ),
     ] {
-        let mut a = vec!["optimize", "--in-frac", "8", "--out", o];
+        let mut a = vec!["optimize", "--out", o];
+        if !args.contains(&"--in-frac") {
+            a.extend(["--in-frac", "8"]);
+        }
         if !args.contains(&"--out-frac") {
             a.extend(["--out-frac", "6"]);
         }

@@ -2,7 +2,7 @@
 //! recomputation written here (every code, both end points of its interval, f64 references
 //! from `glint::reference`); the nonsense case (at the code a 1-bit input looks better, with
 //! quantization it does not); the width search against a brute force over the space; the
-//! floors; bad values exit 2, impossible targets exit 1 at once.
+//! floors; impossible targets exit 1 at once (bad values: `tests/optimize.rs`); `--model`.
 
 use glint::datapath::{Compensation, Config, Pipeline, StageSpec};
 use glint::format::Round;
@@ -186,49 +186,11 @@ fn the_width_search_equals_a_brute_force_over_the_space() {
     }
 }
 
+/// Bad values are in `tests/optimize.rs`'s table of bad problems.
 #[test]
-fn bad_input_error_values_exit_2_and_impossible_targets_exit_1() {
+fn a_target_below_the_input_floor_at_every_width_exits_1_at_once() {
     let out = std::env::temp_dir().join(format!("glint-opt-inerr-{}", std::process::id()));
     let o = out.to_str().unwrap();
-    for (args, want) in [
-        (
-            vec!["--in-frac", "8", "--input-error", "round"],
-            "--input-error: 'round' is not an input-error mode",
-        ),
-        (
-            vec!["--in-frac", "6..=8"],
-            "--in-frac 6..=8 is searched only when",
-        ),
-        (
-            vec!["--in-frac", "8..=6", "--input-error", "trunc"],
-            "--in-frac 8..=6 is an empty range",
-        ),
-        (
-            vec!["--in-frac", "3..=8", "--input-error", "nearest"],
-            "--in-frac 3 is out of range",
-        ),
-        (
-            vec!["--in-frac", "8..9", "--input-error", "nearest"],
-            "--in-frac: '8..9' is not an input width",
-        ),
-    ] {
-        let mut a = vec![
-            "optimize",
-            "--out-frac",
-            "6",
-            "--target-lsb",
-            "1",
-            "--out",
-            o,
-        ];
-        a.extend(args);
-        let (code, _, err) = common::glint(&a);
-        assert_eq!(code, 2, "{err}");
-        assert!(
-            err.contains(want) && err.trim().lines().count() == 1,
-            "{want}: {err}"
-        );
-    }
     // the input's quantization alone is over the target at every width searched: at once
     let (code, _, err) = common::glint(&[
         "optimize",
@@ -354,24 +316,5 @@ fn a_model_s_best_json_is_usable_by_the_other_commands() {
         ]);
         assert_eq!(code, 0, "{err}");
     }
-    let (code, _, err) = common::glint(&[
-        "optimize",
-        "--in-frac",
-        "7",
-        "--out-frac",
-        "5",
-        "--target-lsb",
-        "2",
-        "--model",
-        "lambert",
-        "--out",
-        &d("bad"),
-    ]);
-    assert_eq!(code, 2);
-    assert!(
-        err.contains("--model: unknown model 'lambert'") && err.trim().lines().count() == 1,
-        "{err}"
-    );
-    assert!(!dir.join("bad").exists());
     std::fs::remove_dir_all(&dir).unwrap();
 }

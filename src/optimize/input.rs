@@ -43,7 +43,7 @@ use super::eval::first_lit_code;
 use super::search::{impossible as reference_impossible, reference_floor, Floor};
 use super::space::Cand;
 use super::{Problem, Reference};
-use crate::datapath::{Pipeline, N_MAX, N_MIN};
+use crate::datapath::Pipeline;
 use crate::error::{Error, Result};
 use crate::exact::{self, Dyadic, Stat, Target};
 use crate::kernel::Kernel;
@@ -263,17 +263,8 @@ pub fn max_error_quantized(
     mode: InputError,
     stop_above: Option<f64>,
 ) -> Result<QuantError> {
+    crate::sweep::check_max_error_args(&n, stop_above)?;
     let (n_lo, n_hi) = (*n.start(), *n.end());
-    if !(N_MIN <= n_lo && n_lo <= n_hi && n_hi <= N_MAX) {
-        return Err(Error::Input(format!(
-            "n range {n_lo}..={n_hi}: allowed {N_MIN} <= lo <= hi <= {N_MAX}"
-        )));
-    }
-    if let Some(e) = stop_above.filter(|e| !(*e >= 0.0 && e.is_finite())) {
-        return Err(Error::Input(format!(
-            "stop threshold {e}: allowed a finite number >= 0 (LSBs)"
-        )));
-    }
     let (f_in, f_out) = (p.f_in, p.sq[3].to);
     let samples = ((1u64 << f_in) + 1) * (n_hi - n_lo + 1) as u64;
     if mode == InputError::Exclude {

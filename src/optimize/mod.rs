@@ -1,11 +1,13 @@
 //! The cheapest lobe datapath within a target error, proven by exhaustive sweeps.
 //!
-//! **The space** ([`space`]): the input format UQ1.I and the lobe format UQ1.F are fixed; the
-//! `mul` stage and the squarings sq1..sq3 take any fraction width in `F..=F + extra`, sq4 is
-//! F; every rounding stage takes any mode of the given list; with truncation allowed, each
-//! squaring drops `t ∈ {0, ⌊t_max/2⌋, t_max}` columns (`"mean"` compensation). The error of
-//! a config is its exhaustive max |lobe − reference(x_q, n)| in LSB of 2^−F over every input
-//! code and every n of the range ([`eval`]).
+//! **The space** ([`space`]): the lobe format UQ1.F is fixed, and so is the input format
+//! UQ1.I unless the error counts the input's own quantization ([`input`]: then every input
+//! width of `in_frac_min..=in_frac` is searched, the error of a code taken over the real
+//! inputs it stands for); the `mul` stage and the squarings sq1..sq3 take any fraction width
+//! in `F..=F + extra`, sq4 is F; every rounding stage takes any mode of the given list; with
+//! truncation allowed, each squaring drops `t ∈ {0, ⌊t_max/2⌋, t_max}` columns (`"mean"`
+//! compensation). The error of a config is its exhaustive max |lobe − reference(x_q, n)| in
+//! LSB of 2^−F over every input code and every n of the range ([`eval`]).
 //!
 //! **The search** ([`search`]) visits the points in increasing cost (ties in the space's
 //! fixed order); the first one whose exhaustive error is at most the target wins, and its

@@ -102,15 +102,9 @@ pub fn max_error(
     max_error_on(p, n, stat, stop_above, Isa::detect())
 }
 
-/// [`max_error`] on a given ISA (for tests comparing the paths).
-#[doc(hidden)]
-pub fn max_error_on(
-    p: &Pipeline,
-    n: RangeInclusive<u16>,
-    stat: Stat,
-    stop_above: Option<f64>,
-    isa: Isa,
-) -> Result<MaxError> {
+/// The arguments of a max-error sweep: a non-empty n range within `N_MIN..=N_MAX` and a
+/// finite threshold ≥ 0.
+pub(crate) fn check_args(n: &RangeInclusive<u16>, stop_above: Option<f64>) -> Result<()> {
     let (n_lo, n_hi) = (*n.start(), *n.end());
     if !(N_MIN <= n_lo && n_lo <= n_hi && n_hi <= N_MAX) {
         return Err(Error::Input(format!(
@@ -122,6 +116,20 @@ pub fn max_error_on(
             "stop threshold {e}: allowed a finite number >= 0 (LSBs)"
         )));
     }
+    Ok(())
+}
+
+/// [`max_error`] on a given ISA (for tests comparing the paths).
+#[doc(hidden)]
+pub fn max_error_on(
+    p: &Pipeline,
+    n: RangeInclusive<u16>,
+    stat: Stat,
+    stop_above: Option<f64>,
+    isa: Isa,
+) -> Result<MaxError> {
+    check_args(&n, stop_above)?;
+    let (n_lo, n_hi) = (*n.start(), *n.end());
     let isa_err = || Error::Input(format!("ISA {} is not available here", isa.name()));
     let spec = Spec {
         n_lo,

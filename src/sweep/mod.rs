@@ -86,6 +86,7 @@ mod work;
 
 pub use exact::ExactChecked;
 pub use family::{expand, expand_bases, value_text, vary, Vary, MAX_FAMILY};
+pub(crate) use maxerr::check_args as check_max_error_args;
 pub use maxerr::{max_error, max_error_on, stat_by_name, MaxError};
 pub use parse::{parse_n_range, parse_roundings, parse_widths};
 pub use plan::{BLOCK, EXACT_ENERGY_LIMIT, N_GROUP};
