@@ -8,8 +8,7 @@ use glint::datapath::{Config, Pipeline};
 use glint::format::Round;
 use glint::hw::Target;
 use glint::optimize::{
-    candidates, cost_bits, search, search_unpruned, space, AreaModel, Cand, Found, Problem,
-    Reference,
+    candidates, cost_bits, search, search_unpruned, AreaModel, Cand, Found, Problem, Reference,
 };
 use glint::reference::cs16;
 
@@ -67,13 +66,7 @@ fn the_winner_equals_a_brute_force_search() {
     ] {
         // brute force: the space in cost order (ties in the space's order), the first
         // config whose error by Pipeline::eval meets the target
-        let mut all: Vec<(u64, Config)> = space(&pr)
-            .into_iter()
-            .zip(candidates(&pr))
-            .map(|(c, k)| (cost_bits(&k), c))
-            .collect();
-        all.sort_by_key(|(k, _)| *k);
-        let best = all
+        let best = common::space_by_bits(&pr)
             .into_iter()
             .find(|(_, c)| error_by_eval(c, pr.n.clone(), pr.reference).0 <= pr.target_lsb);
         match (best, run(&pr)) {
@@ -315,6 +308,11 @@ fn impossible_targets_and_empty_answers_exit_1() {
         (
             vec!["--target-lsb", "0.5", "--out-frac", "6", "--extra", "1"],
             "the closest",
+        ),
+        (
+            // one code of an 8-bit input spans up to 40·2^-8 = 10 LSB of 2^-6 at n = 40
+            vec!["--target-lsb", "1", "--out-frac", "6", "--input-error", "nearest"],
+            "impossible with input error nearest at 8 input bits: the input's quantization alone costs at least",
         ),
     ] {
         let mut a = base.to_vec();

@@ -2,12 +2,12 @@
 //! recomputation written here (every code, both end points of its interval, f64 references
 //! from `glint::reference`); the nonsense case (at the code a 1-bit input looks better, with
 //! quantization it does not); the width search against a brute force over the space; the
-//! floors; impossible targets exit 1 at once (bad values: `tests/optimize.rs`); `--model`.
+//! floors; `--model` (bad values and impossible targets: the tables of `tests/optimize.rs`).
 
 use glint::datapath::{Compensation, Config, Pipeline, StageSpec};
 use glint::format::Round;
 use glint::optimize::input::{input_floor, max_error_quantized, quant_bound_lsb};
-use glint::optimize::{candidates, cost_bits, search, space, Cand, InputError, Problem, Reference};
+use glint::optimize::{cost_bits, search, Cand, InputError, Problem, Reference};
 use glint::reference::cs16;
 
 mod common;
@@ -160,13 +160,7 @@ fn the_width_search_equals_a_brute_force_over_the_space() {
             input_error: mode,
             ..Problem::new(8, 4, target)
         };
-        let mut all: Vec<(u64, Config)> = space(&pr)
-            .into_iter()
-            .zip(candidates(&pr))
-            .map(|(c, k)| (cost_bits(&k), c))
-            .collect();
-        all.sort_by_key(|(k, _)| *k);
-        let best = all
+        let best = common::space_by_bits(&pr)
             .into_iter()
             .find(|(_, c)| brute(c, pr.n.clone(), pr.reference, mode).0 <= target + 1e-9);
         let bits = |c: &Cand| cost_bits(c) as f64;
@@ -184,35 +178,6 @@ fn the_width_search_equals_a_brute_force_over_the_space() {
         let (e, x, n) = brute(&f.config, pr.n.clone(), pr.reference, mode);
         assert!((f.error.lsb - e).abs() < 1e-9 && (f.error.x, f.error.n) == (x, n));
     }
-}
-
-/// Bad values are in `tests/optimize.rs`'s table of bad problems.
-#[test]
-fn a_target_below_the_input_floor_at_every_width_exits_1_at_once() {
-    let out = std::env::temp_dir().join(format!("glint-opt-inerr-{}", std::process::id()));
-    let o = out.to_str().unwrap();
-    // the input's quantization alone is over the target at every width searched: at once
-    let (code, _, err) = common::glint(&[
-        "optimize",
-        "--in-frac",
-        "16",
-        "--out-frac",
-        "12",
-        "--target-lsb",
-        "1",
-        "--input-error",
-        "nearest",
-        "--out",
-        o,
-    ]);
-    assert_eq!(code, 1, "{err}");
-    assert!(
-        err.contains("impossible with input error nearest at 16 input bits")
-            && err.contains("it needs at least 22 input bits")
-            && err.trim().lines().count() == 1,
-        "{err}"
-    );
-    assert!(!out.exists(), "nothing written");
 }
 
 /// `--model`: best.json carries the model's coefficient stage (and N·L multiply), the lobe's

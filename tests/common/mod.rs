@@ -124,3 +124,16 @@ pub fn simpson<F: Fn(f64) -> f64>(f: F, a: f64, b: f64, m: usize) -> f64 {
         .sum();
     h / 3.0 * (f(a) + inner + f(b))
 }
+
+/// Every config of an optimizer problem's space with its `bits` cost, sorted by cost (ties in
+/// the space's order): what a brute-force search walks.
+pub fn space_by_bits(pr: &glint::optimize::Problem) -> Vec<(u64, Config)> {
+    use glint::optimize::{candidates, cost_bits, space};
+    let mut all: Vec<(u64, Config)> = space(pr)
+        .into_iter()
+        .zip(candidates(pr))
+        .map(|(c, k)| (cost_bits(&k), c))
+        .collect();
+    all.sort_by_key(|(k, _)| *k);
+    all
+}
