@@ -269,6 +269,18 @@ fn a_model_s_best_json_is_usable_by_the_other_commands() {
         } else {
             // the quantized error is at least the error at the code
             assert!(swept <= proof["max_error_lsb"].as_f64().unwrap() && swept > 0.0);
+            // the proof names the real input of the maximum, an end point of the code's
+            // truncation interval [k·h, (k + 1)·h]
+            let a = &proof["argmax"];
+            let i = cfg["input"]["frac"].as_u64().unwrap() as i32;
+            let (k, real) = (a["x_bits"].as_f64().unwrap(), a["x_real"].as_f64().unwrap());
+            let h = 2f64.powi(-i);
+            assert!(real == k * h || real == (k + 1.0) * h, "{a}");
+            let e = a["err_lsb"].as_f64().unwrap().abs();
+            assert!(
+                (e - proof["max_error_lsb"].as_f64().unwrap()).abs() < 1e-12,
+                "{proof}"
+            );
         }
         let (code, _, err) = common::glint(&[
             "vectors",

@@ -693,3 +693,31 @@ pub fn in_fracs(s: &str, mode: InputError) -> Result<(u32, u32)> {
         None => num(s).map(|i| (*super::FRAC_RANGE.start(), i)),
     }
 }
+
+/// The end point of code `x`'s interval where the lobe of `cfg` at `n` is farthest from the
+/// reference, exactly: (half-grid code j, the real input j / 2^(I+1) in f64, the signed error
+/// in LSB). With `exclude`, the code itself.
+pub fn worst_end(
+    cfg: &crate::datapath::Config,
+    r: Reference,
+    mode: InputError,
+    x: u64,
+    n: u16,
+) -> Result<(u64, f64, f64)> {
+    let p = Pipeline::new(cfg)?;
+    let ex = Exact {
+        p: &p,
+        r,
+        f_out: p.sq[3].to,
+        fh: p.f_in + 1,
+    };
+    let (lo, hi) = mode.ends(x, p.f_in);
+    let e = |j| ex.err(&Cand64 { abs: 0.0, x, n, j });
+    let (el, eh) = (e(lo), e(hi));
+    let (j, err) = if eh.abs() > el.abs() {
+        (hi, eh)
+    } else {
+        (lo, el)
+    };
+    Ok((j, j as f64 / ((p.f_in + 1) as f64).exp2(), err.to_f64()))
+}

@@ -23,6 +23,16 @@ pub fn best_config(pr: &Problem, f: &Found) -> Config {
 /// `glint eval` line that replays it, `best` the path of `best.json` as the line names it).
 pub fn proof_json(pr: &Problem, f: &Found, stats: &SearchStats, best: &str) -> String {
     let (x, n) = (f.error.x, f.error.n);
+    let mut argmax = serde_json::json!({"x_bits": x, "n": n});
+    if pr.input_error != super::InputError::Exclude {
+        // the real input of the maximum: an end point of the code's interval
+        let end = super::input::worst_end(&f.config, pr.reference, pr.input_error, x, n);
+        if let Ok((j, real, err)) = end {
+            argmax["x_real"] = serde_json::json!(real);
+            argmax["x_real_half_grid"] = serde_json::json!(j);
+            argmax["err_lsb"] = serde_json::json!(err);
+        }
+    }
     let codes = (1u64 << f.cand.in_frac) + 1;
     let ns = (pr.n.end() - pr.n.start() + 1) as u64;
     let v = serde_json::json!({
@@ -34,7 +44,7 @@ pub fn proof_json(pr: &Problem, f: &Found, stats: &SearchStats, best: &str) -> S
         "samples": codes * ns,
         "exhaustive": f.error.complete,
         "max_error_lsb": f.error.lsb,
-        "argmax": {"x_bits": x, "n": n},
+        "argmax": argmax,
         "replay": format!("glint eval --config {best} --n {n} --x-bits {x:#x} --exact"),
         "bound_lsb": f.bound_lsb,
         "cost": f.cost,
