@@ -8,8 +8,7 @@ use glint::datapath::{Config, Pipeline};
 use glint::format::Round;
 use glint::hw::Target;
 use glint::optimize::{
-    candidates, cost_bits, search, search_unpruned, space, AreaModel, Cand, Found, Problem,
-    Reference,
+    candidates, cost_bits, search, search_unpruned, AreaModel, Cand, Found, Problem, Reference,
 };
 use glint::reference::cs16;
 
@@ -69,13 +68,7 @@ fn the_winner_equals_a_brute_force_search() {
     ] {
         // brute force: the space in cost order (ties in the space's order), the first
         // config whose error by Pipeline::eval meets the target
-        let mut all: Vec<(u64, Config)> = space(&pr)
-            .into_iter()
-            .zip(candidates(&pr))
-            .map(|(c, k)| (cost_bits(&k), c))
-            .collect();
-        all.sort_by_key(|(k, _)| *k);
-        let best = all
+        let best = common::space_by_bits(&pr)
             .into_iter()
             .find(|(_, c)| error_by_eval(c, pr.n.clone(), pr.reference).0 <= pr.target_lsb);
         match (best, run(&pr)) {
@@ -225,8 +218,56 @@ fn bad_problems_are_one_line_errors_exit_2() {
             vec!["--target-lsb", "1", "--objective", "luts"],
             "--objective",
         ),
+        (
+            vec!["--target-lsb", "1", "--input-error", "round"],
+            "--input-error: 'round' is not an input-error mode",
+        ),
+        (
+            vec!["--target-lsb", "1", "--in-frac", "6..=8"],
+            "--in-frac 6..=8 is searched only when",
+        ),
+        (
+            vec![
+                "--target-lsb",
+                "1",
+                "--in-frac",
+                "8..=6",
+                "--input-error",
+                "trunc",
+            ],
+            "--in-frac 8..=6 is an empty range",
+        ),
+        (
+            vec![
+                "--target-lsb",
+                "1",
+                "--in-frac",
+                "3..=8",
+                "--input-error",
+                "nearest",
+            ],
+            "--in-frac 3 is out of range",
+        ),
+        (
+            vec![
+                "--target-lsb",
+                "1",
+                "--in-frac",
+                "8..9",
+                "--input-error",
+                "nearest",
+            ],
+            "--in-frac: '8..9' is not an input width",
+        ),
+        (
+            vec!["--target-lsb", "1", "--model", "lambert"],
+            "--model: unknown model 'lambert'",
+        ),
     ] {
-        let mut a = vec!["optimize", "--in-frac", "8", "--out", o];
+        let mut a = vec!["optimize", "--out", o];
+        if !args.contains(&"--in-frac") {
+            a.extend(["--in-frac", "8"]);
+        }
         if !args.contains(&"--out-frac") {
             a.extend(["--out-frac", "6"]);
         }
@@ -271,6 +312,11 @@ fn impossible_targets_and_empty_answers_exit_1() {
         (
             vec!["--target-lsb", "0.5", "--out-frac", "6", "--extra", "1"],
             "the closest",
+        ),
+        (
+            // one code of an 8-bit input spans up to 40·2^-8 = 10 LSB of 2^-6 at n = 40
+            vec!["--target-lsb", "1", "--out-frac", "6", "--input-error", "nearest"],
+            "impossible with input error nearest at 8 input bits: the input's quantization alone costs at least",
         ),
     ] {
         let mut a = base.to_vec();

@@ -5,21 +5,30 @@
 use clap::Args;
 use glint::hw::{self, Target};
 use glint::optimize::frontier::{self, Frontier, Measured};
+use glint::optimize::model::{model_features, with_model};
 use glint::optimize::search::CostFn;
+use glint::optimize::Features;
 use glint::optimize::{
-    cost_bits, output, parse_reference, search_targets, uniform_best, AreaModel, Cand, Field,
-    Found, Objective, Outcome, Problem,
+    cost_bits, input, output, parse_reference, search_targets, uniform_best, AreaModel, Cand,
+    Field, Found, InputError, Objective, Outcome, Problem,
 };
 use glint::progress::Progress;
+use glint::reference::Model;
 use glint::sweep::{parse_n_range, parse_roundings};
 use glint::{Error, Result};
 use std::path::{Path, PathBuf};
 
 #[derive(Args)]
 pub struct OptimizeArgs {
-    /// Input fraction bits (fixed: the input format is part of the problem).
+    /// Input fraction bits: I (fixed with --input-error exclude; with nearest or trunc every
+    /// width 4..=I is searched) or A..=B (nearest or trunc only).
     #[arg(long)]
-    in_frac: u32,
+    in_frac: String,
+    /// How the input's own quantization counts: exclude (the error at the input code),
+    /// nearest or trunc (the real cos θ anywhere in the interval that rounds or truncates to
+    /// the code; the input width is then searched too).
+    #[arg(long, default_value = "exclude")]
+    input_error: String,
     /// Lobe fraction bits (the output, fixed).
     #[arg(long)]
     out_frac: u32,
@@ -42,6 +51,11 @@ pub struct OptimizeArgs {
     /// error).
     #[arg(long, default_value = "cs16")]
     reference: String,
+    /// The shading model of best.json (phong, phong-modified, blinn-phong, …): its
+    /// coefficient multiply (and N·L multiply) follow the searched lobe and count in the
+    /// cost; the target stays on the lobe. Default: the lobe alone, no coefficient stage.
+    #[arg(long)]
+    model: Option<String>,
     /// What to minimize: ice40-luts or ecp5 (area models fitted to `glint hw`), or bits.
     #[arg(long, default_value = "ice40-luts")]
     objective: String,
@@ -66,13 +80,19 @@ fn flag_of(f: Field) -> &'static str {
         Field::Extra => "--extra",
         Field::N => "--n",
         Field::Roundings => "--rounding",
+        Field::InputError => "--in-frac",
     }
 }
 
 fn problem(a: &OptimizeArgs) -> Result<Problem> {
     let (lo, hi) = parse_n_range(&a.n).map_err(super::flag("--n"))?;
+    let input_error = InputError::parse(&a.input_error).map_err(super::flag("--input-error"))?;
+    let (in_lo, in_hi) =
+        input::in_fracs(&a.in_frac, input_error).map_err(super::flag("--in-frac"))?;
     let pr = Problem {
-        in_frac: a.in_frac,
+        in_frac: in_hi,
+        in_frac_min: in_lo,
+        input_error,
         out_frac: a.out_frac,
         target_lsb: a.target_lsb,
         n: lo..=hi,
@@ -105,24 +125,47 @@ fn run_search(pr: &Problem, cost: CostFn, quiet: bool) -> Result<Vec<Outcome>> {
 pub fn run(a: OptimizeArgs) -> Result<i32> {
     let pr = problem(&a)?;
     let obj = Objective::parse(&a.objective).map_err(super::flag("--objective"))?;
+    let shading = a
+        .model
+        .as_deref()
+        .map(|m| {
+            m.parse::<Model>()
+                .map_err(|e| Error::Input(format!("--model: {e}")))
+        })
+        .transpose()?;
     let model = obj.target().map(AreaModel::calibrated).transpose()?;
-    let cost = |c: &Cand| match &model {
-        Some(m) => m.luts(c),
-        None => cost_bits(c) as f64,
+    let cost = |c: &Cand| {
+        let extra = shading.map(|s| model_features(s, c.in_frac, c.fracs[4]));
+        match &model {
+            Some(m) => m.luts(c) + extra.map_or(0.0, |x| dot3(&m.coef, &x)),
+            None => (cost_bits(c) as f64) + extra.map_or(0.0, |x| x.pp + x.adder + x.reg),
+        }
     };
     let all = run_search(&pr, &cost, a.quiet)?;
     let main = &all[0];
-    let Some(win) = main.winner.clone() else {
+    let Some(mut win) = main.winner.clone() else {
         return Ok(no_winner(&pr, main));
     };
+    if let Some(s) = shading {
+        win.config = with_model(&win.config, s);
+    }
     let found: Vec<(f64, Found)> = frontier::targets(pr.target_lsb)
         .into_iter()
         .zip(&all)
         .filter_map(|(t, o)| Some((t, o.winner.clone()?)))
         .collect();
+    // the uniform comparison has the winner's input format
+    let at = Problem {
+        in_frac: win.cand.in_frac,
+        in_frac_min: win.cand.in_frac,
+        ..pr.clone()
+    };
     let t = std::time::Instant::now();
-    let uniform = uniform_best(&pr, &cost)?.winner;
+    let mut uniform = uniform_best(&at, &cost)?.winner;
     let uniform_s = t.elapsed().as_secs_f64();
+    if let (Some(s), Some(u)) = (shading, uniform.as_mut()) {
+        u.config = with_model(&u.config, s);
+    }
     let mut front = Frontier::new(obj, pr.target_lsb, &found, uniform.as_ref());
     front.model = model.clone();
     if !a.no_hw && !std::env::var("GLINT_NO_HW").is_ok_and(|v| !v.is_empty() && v != "0") {
@@ -199,7 +242,8 @@ fn confirm(out: &Path, obj: Objective, win: &Found, uniform: Option<&Found>) -> 
 fn summary(win: &Found, front: &Frontier, main: &Outcome) {
     let s = &main.stats;
     outln!(
-        "best: {} (cost {:.0}, {} bits), max error {:.4} LSB at x code {:#x}, n {} ({} of {} configs visited: {} screened, {} scanned, {} early exits, {} complete sweeps) -> {}",
+        "best: UQ1.{} in, {} (cost {:.0}, {} bits), max error {:.4} LSB at x code {:#x}, n {} ({} of {} configs visited: {} screened, {} scanned, {} early exits, {} complete sweeps) -> {}",
+        win.cand.in_frac,
         frontier::label(&win.cand),
         win.cost,
         win.bits,
@@ -229,4 +273,9 @@ fn summary(win: &Found, front: &Frontier, main: &Outcome) {
             m.uniform_lut4.map_or("–".into(), |v| v.to_string())
         );
     }
+}
+
+/// The area model's LUT4 of a stage's bit counts (no constant).
+fn dot3(coef: &[f64; 4], x: &Features) -> f64 {
+    coef[0] * x.pp + coef[1] * x.adder + coef[2] * x.reg
 }
