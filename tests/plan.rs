@@ -278,6 +278,12 @@ fn bad_plans_are_one_line_exit_2_and_write_nothing() {
         ),
         (&["--shards", "0"], &[], "1 to"),
         (&["--shards", "4", "--rate", "0"], &[], "--rate 0"),
+        (&["--shards", "4", "--rate", "-3"], &[], "--rate -3"),
+        (
+            &["--shard-seconds", "-1", "--rate", "5"],
+            &[],
+            "--shard-seconds -1",
+        ),
         (
             &["--shard-seconds=-1", "--rate", "5"],
             &[],

@@ -29,7 +29,7 @@ pub struct PlanArgs {
     shards: Option<u32>,
     /// Size the shards to about this many seconds each at the rate: N = ceil(samples / (rate·S)),
     /// at most the largest config's chunk count.
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     shard_seconds: Option<f64>,
     /// The batch engine: slurm (an array script for sbatch) or k8s (an Indexed Job manifest).
     #[arg(long, value_parser = ["slurm", "k8s"])]
@@ -38,7 +38,7 @@ pub struct PlanArgs {
     #[arg(long)]
     out: PathBuf,
     /// Samples per second of one task instead of a calibration run on this machine.
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     rate: Option<f64>,
     /// The container image of the k8s Job (default glint:VERSION).
     #[arg(long)]
