@@ -17,7 +17,8 @@
 //! never the winner (tested against the unpruned search, which sweeps every point fully):
 //!
 //! - the **analytic bound** (`Pipeline::lobe_error_bound`, ≥ the error of every sample):
-//!   the cheapest point whose bound is ≤ the target meets it, so no dearer point is ever
+//!   the cheapest point whose bound (against cos^n plus max |cos^n − cs_16|, with
+//!   `--input-error` plus the quantization's) is ≤ the target meets it, so no dearer point is ever
 //!   visited; it is still swept when reached, like every winner;
 //! - **monotonicity of the cost** ([`cost`], tested): a wider stage is never cheaper, so the
 //!   cut's untruncated points bound every dearer width; the cost order is computed once for

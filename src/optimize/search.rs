@@ -184,8 +184,9 @@ fn bound_cut(
     let mut untruncated = pr.clone();
     untruncated.allow_truncation = false;
     for i in pr.in_fracs() {
-        // the input's quantization adds at most this (0 at the code)
-        let q = wd.quant(i);
+        // the input's quantization adds at most this (0 at the code), and against cos^n the
+        // reference's own distance from cs_16 (the analytic bound is against cs_16)
+        let q = wd.quant(i) + wd.approx(i);
         for fr in width_tuples(pr) {
             let mut pts = vec![];
             points_at(&untruncated, i, fr, &mut pts);
