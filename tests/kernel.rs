@@ -6,7 +6,9 @@
 
 use glint::datapath::{CoefSource, Config, Pipeline};
 use glint::format::{Overflow, Round};
-use glint::kernel::stats::{ErrRow, Row, RowSums, Sample, EXACT_BELOW, WIDE_BELOW};
+use glint::kernel::stats::{
+    row_sums_hot, ErrRow, Row, RowSums, Sample, EXACT_BELOW, HOT, WIDE_BELOW,
+};
 use glint::kernel::{Isa, Kernel};
 use glint::reference::{self, Model};
 use glint::sweep::{SQ_SCALE, SUM_SCALE};
@@ -233,6 +235,10 @@ fn wide_vector_path_matches_the_model_at_32_to_48_bits() {
                     Kernel::new(&p).lobe_is_wide_vector(),
                     "f {f} {round:?} {overflow:?}"
                 );
+                assert!(
+                    Kernel::new(&p).post_is_wide_vector(),
+                    "f {f} {round:?} {overflow:?}: N·L and coefficient on the limb path"
+                );
                 check(&p, 4099, f as u64 * 131 + j as u64 * 7 + o as u64).unwrap();
             }
         }
@@ -393,6 +399,18 @@ fn row_model<O: Copy + Into<u64>>(r: &Row<O>, x: &[f64], n: u32) -> RowSums {
     s
 }
 
+/// The error `s` of sample `i` of a row, as [`row_model`] forms it.
+fn row_error<O: Copy + Into<u64>>(r: &Row<O>, x: &[f64], n: u32, i: usize, s: usize) -> f64 {
+    let cs = reference::cs16(x[i], n as f64);
+    let (lf, of, cn) = (r.lobe[i].into() as f64, r.out[i].into() as f64, r.cpow[i]);
+    [
+        lf - cs * r.lobe_scale,
+        lf - cn * r.lobe_scale,
+        of - r.c * cs * r.out_scale,
+        of - r.c * cn * r.out_scale,
+    ][s]
+}
+
 /// One random row: `len` samples measured from `first`, with lobe and output values near
 /// the references (errors of a few LSBs) or anywhere below `2^bits` (errors up to the
 /// scales: `2^17` and more takes the wide sums, `2^33` and more leaves the sums undefined).
@@ -505,6 +523,36 @@ fn check_rows<O: Sample + Into<u64>>(p: &Pipeline, rows: &[RowData<O>]) -> (u64,
                     };
                     assert_eq!(strip(g), strip(w), "{what} statistic {s}");
                     beyond += 1;
+                }
+            }
+            // the hot groups at thresholds near each statistic's maximum: every group of
+            // HOT samples holding an |error| not below the threshold is marked, and every
+            // marked group lies within a block of the row reduction (256 samples, from
+            // `first`) holding one
+            for frac in [0.0, 0.5, 0.999, 1.0, 2.0] {
+                let above: [f64; 4] = std::array::from_fn(|s| want.err[s].max_abs() * frac);
+                let mut hs = RowSums::default();
+                row_sums_hot(&k, &row, 0, above, &mut hs);
+                assert_eq!(hs.err, got.err, "{what}");
+                for (s, &above) in above.iter().enumerate() {
+                    // NaN counts as not below
+                    let below = |i: usize| row_error(&row, &d.x, d.n, i, s).abs() < above;
+                    let hit: Vec<usize> = (row.first..d.x.len()).filter(|&i| !below(i)).collect();
+                    let bit = |i: usize| (i / HOT).min(127);
+                    for &i in &hit {
+                        assert!(
+                            hs.hot[s] >> bit(i) & 1 == 1,
+                            "{what} {s} {frac}: {i} not marked"
+                        );
+                    }
+                    for b in (0..128).filter(|&b| hs.hot[s] >> b & 1 == 1) {
+                        let near = hit.iter().any(|&i| {
+                            let blk = (i - row.first) / 256 * 256 + row.first;
+                            let end = if b == 127 { usize::MAX } else { (b + 1) * HOT };
+                            blk < end && b * HOT < blk + 256
+                        });
+                        assert!(near, "{what} {s} {frac}: group {b} marked without cause");
+                    }
                 }
             }
             let energy = k.energy_sum(&d.out, &d.hw_lo, &d.hw_hi);

@@ -238,6 +238,34 @@ fn four_shards_merged_equal_the_unsharded_sweep() {
     }
 }
 
+/// A shard whose codes are all skipped (unlit at every n) does not redo its range without
+/// skipping: it leaves its maxima open (uncertain, not certified on its own), and the merge
+/// settles them, bit-identical to the unsharded run.
+#[test]
+fn shards_of_skipped_codes_leave_their_maxima_open_for_the_merge() {
+    for name in ["q16", "q16-half-even"] {
+        let cfgs = vec![Config::preset(name).unwrap()];
+        let sp = spec(1000, N_MAX, Mode::Exhaustive);
+        let whole = sweep::run(&cfgs, &sp, Shard::ALL, &|_| {}).unwrap();
+        assert!(whole.configs[0].exact_checked.max_argmax, "{name}");
+        let shards: Vec<_> = (0..16)
+            .map(|k| sweep::run(&cfgs, &sp, Shard { k, of: 16 }, &|_| {}).unwrap())
+            .collect();
+        let first = &shards[0].configs[0];
+        assert!(!first.paths.reran_unskipped, "{name}");
+        assert!(!first.exact_checked.max_argmax, "{name}");
+        assert!(
+            first.exact_checked.uncertain.iter().all(|&u| u > 0.0),
+            "{name}: {:?}",
+            first.exact_checked.uncertain
+        );
+        assert_eq!(first.acc.lobe_cs16.max_lsb, 0.0, "{name}");
+        assert!(shards.iter().all(|s| !s.configs[0].paths.reran_unskipped));
+        let merged = sweep::merge(&shards).unwrap();
+        assert_eq!(merged, whole, "{name}");
+    }
+}
+
 #[test]
 fn safe_coefficient_never_gains_energy() {
     let sp = spec(N_MIN, N_MAX, Mode::Exhaustive);

@@ -253,6 +253,18 @@ impl<const NL: bool, const COEF: bool> Job for WideEval<'_, NL, COEF> {
     }
 }
 
+struct PostEval<'a, const NL: bool, const COEF: bool> {
+    k: &'a wide::PostConsts,
+    io: Io<'a, u64, u64>,
+}
+
+impl<const NL: bool, const COEF: bool> Job for PostEval<'_, NL, COEF> {
+    #[inline(always)]
+    fn run(self) {
+        wide::post_loop::<NL, COEF>(self.k, self.io)
+    }
+}
+
 /// A pipeline prepared for batch evaluation.
 ///
 /// ```
@@ -274,6 +286,8 @@ pub struct Kernel {
     eval_k: Option<EvalConsts>,
     /// The vector wide lobe (when the chain is not narrow and fits it).
     wide_k: Option<wide::VecConsts>,
+    /// The stages after the vector wide lobe on u64 limbs (when they fit them).
+    post_k: Option<wide::PostConsts>,
 }
 
 impl Kernel {
@@ -297,12 +311,14 @@ impl Kernel {
         let lobe_k = LobeConsts::new(p);
         let eval_k = lobe_k.and_then(|_| EvalConsts::new(p));
         let wide_k = lobe_k.is_none().then(|| wide::VecConsts::new(p)).flatten();
+        let post_k = wide_k.and_then(|_| wide::PostConsts::new(p));
         Some(Kernel {
             p: p.clone(),
             isa,
             lobe_k,
             eval_k,
             wide_k,
+            post_k,
         })
     }
 
@@ -340,6 +356,18 @@ impl Kernel {
     /// ```
     pub fn lobe_is_wide_vector(&self) -> bool {
         self.wide_k.is_some()
+    }
+
+    /// Whether [`Kernel::eval`] runs the stages after a wide lobe (N·L, coefficient) on
+    /// 64-bit limbs (vectorized on AVX-512) rather than on scalar `u128`.
+    ///
+    /// ```
+    /// use glint::{datapath::{Config, Pipeline}, kernel::Kernel};
+    /// let p = Pipeline::new(&Config::preset("q32").unwrap()).unwrap();
+    /// assert!(Kernel::new(&p).post_is_wide_vector());
+    /// ```
+    pub fn post_is_wide_vector(&self) -> bool {
+        self.post_k.is_some()
     }
 
     /// Whether [`Kernel::eval`] runs on the narrow path (the lobe chain, N·L and coefficient
@@ -434,7 +462,16 @@ impl Kernel {
                 }
                 macro_rules! go {
                     ($nl:literal, $c:literal) => {
-                        dispatch(self.isa, WideEval::<$nl, $c> { p, vec, io })
+                        match &self.post_k {
+                            #[cfg(target_arch = "x86_64")]
+                            Some(k) if matches!(self.isa, Isa::Avx512 | Isa::Avx512Ifma) => {
+                                // SAFETY: a Kernel holds these ISAs only if `is_available`
+                                // found AVX-512 F/BW/DQ/VL.
+                                unsafe { wide::avx512::post_loop::<$nl, $c>(k, io) }
+                            }
+                            Some(k) => dispatch(self.isa, PostEval::<$nl, $c> { k, io }),
+                            None => dispatch(self.isa, WideEval::<$nl, $c> { p, vec, io }),
+                        }
                     };
                 }
                 match (p.nl.is_some(), p.coef.is_some()) {

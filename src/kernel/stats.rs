@@ -140,7 +140,14 @@ pub struct RowSums {
     pub out_dec: u64,
     /// Σ out · hw over the measured samples.
     pub albedo: u128,
+    /// Per error: the groups of [`HOT`] samples (bit `i / HOT` for sample `i`; the last bit
+    /// stands for every group from it on) where some |error| is not below the threshold
+    /// given to [`row_sums_hot`] (NaN counts as not below); 0 without a threshold.
+    pub hot: [u128; 4],
 }
+
+/// Samples per bit of [`RowSums::hot`].
+pub const HOT: usize = 64;
 
 /// The sweep's f64 cs_16 from `a = n/16` and `d = 1 − x`: `max(1 − a·d, 0)^16` by four
 /// squarings ([`pow16`]). Equal to [`crate::reference::cs16`]`(x, n)` for every x in [0, 1]
@@ -166,7 +173,7 @@ pub(crate) fn errors<O: Sample>(r: &Row<O>, i: usize) -> [f64; 4] {
 }
 
 #[inline(always)]
-fn reduce(acc: &mut ErrRow, e: &[f64], start: usize) {
+fn reduce(acc: &mut ErrRow, e: &[f64], start: usize) -> u64 {
     let (mut ex, mut fa, mut sb, mut qb, mut mx) = (0u64, 0u64, 0u64, 0u64, 0u64);
     for &e in e {
         let a = e.abs();
@@ -190,6 +197,20 @@ fn reduce(acc: &mut ErrRow, e: &[f64], start: usize) {
     } else {
         // exact while mx < WIDE_BELOW (the caller checks the row's maximum)
         reduce_wide(acc, e);
+    }
+    mx
+}
+
+/// Mark the samples `start..start + m` in `hot` when their max |error| `mx` (f64 bits) is not
+/// below `above`.
+#[inline(always)]
+fn mark(hot: &mut u128, mx: u64, above: f64, start: usize, m: usize) {
+    // NaN counts as not below
+    let below = f64::from_bits(mx) < above;
+    if !below && m > 0 {
+        let (a, b) = ((start / HOT).min(127), ((start + m - 1) / HOT).min(127));
+        // bits a..=b
+        *hot |= (u128::MAX >> (127 - b)) & (u128::MAX << a);
     }
 }
 
@@ -222,6 +243,8 @@ pub(super) struct RowJob<'a, 'b, O> {
     pub(super) r: &'b Row<'a, O>,
     /// See [`row_sums_zero`].
     pub(super) zero: usize,
+    /// See [`row_sums_hot`].
+    pub(super) above: [f64; 4],
     pub(super) res: &'b mut RowSums,
 }
 
@@ -254,13 +277,17 @@ impl<O: Sample> Job for RowJob<'_, '_, O> {
                 e1[j] = 0.0 - cn * r.lobe_scale;
                 e3[j] = 0.0 - r.c * cn * r.out_scale;
             }
-            reduce(&mut res.err[1], &e1[..m], start);
-            reduce(&mut res.err[3], &e3[..m], start);
+            let mx1 = reduce(&mut res.err[1], &e1[..m], start);
+            let mx3 = reduce(&mut res.err[3], &e3[..m], start);
+            mark(&mut res.hot[1], mx1, self.above[1], start, m);
+            mark(&mut res.hot[3], mx3, self.above[3], start, m);
             start += m;
         }
         for k in [0, 2] {
             res.err[k].exact += (z - r.first) as u64;
             res.err[k].faithful += (z - r.first) as u64;
+            // their errors are +0
+            mark(&mut res.hot[k], 0, self.above[k], r.first, z - r.first);
         }
         while start < len {
             let m = SUB.min(len - start);
@@ -277,8 +304,14 @@ impl<O: Sample> Job for RowJob<'_, '_, O> {
                 e2[j] = of - r.c * cs * r.out_scale;
                 e3[j] = of - r.c * cn * r.out_scale;
             }
-            for (acc, ek) in res.err.iter_mut().zip(&e) {
-                reduce(acc, &ek[..m], start);
+            for ((acc, ek), (hot, &above)) in res
+                .err
+                .iter_mut()
+                .zip(&e)
+                .zip(res.hot.iter_mut().zip(&self.above))
+            {
+                let mx = reduce(acc, &ek[..m], start);
+                mark(hot, mx, above, start, m);
             }
             start += m;
         }
@@ -295,7 +328,15 @@ impl<O: Sample> Job for RowJob<'_, '_, O> {
 }
 
 pub(super) fn run<O: Sample>(isa: Isa, r: &Row<O>, res: &mut RowSums) {
-    dispatch(isa, RowJob { r, zero: 0, res });
+    dispatch(
+        isa,
+        RowJob {
+            r,
+            zero: 0,
+            above: [f64::INFINITY; 4],
+            res,
+        },
+    );
 }
 
 /// [`super::Kernel::row_sums`] of a row whose samples before index `zero` are known to have
@@ -316,7 +357,63 @@ pub(super) fn run<O: Sample>(isa: Isa, r: &Row<O>, res: &mut RowSums) {
 /// assert_eq!(full, known);
 /// ```
 pub fn row_sums_zero<O: Sample>(k: &super::Kernel, r: &Row<O>, zero: usize, res: &mut RowSums) {
-    dispatch(k.isa(), RowJob { r, zero, res });
+    row_sums_hot(k, r, zero, [f64::INFINITY; 4], res)
+}
+
+/// [`row_sums_zero`] that also marks in [`RowSums::hot`], per error, the groups of [`HOT`]
+/// samples holding an |error| not below `above` (so that a caller looking for the samples
+/// above a threshold scans only those groups).
+///
+/// ```
+/// use glint::{datapath::{Config, Pipeline}, kernel::{stats::{row_sums_hot, Row, RowSums}, Kernel}};
+/// let k = Kernel::new(&Pipeline::new(&Config::preset("q8").unwrap()).unwrap());
+/// // 200 samples with lobe and output 0; cos^n is 0 except at sample 150
+/// let (lobe, out, d, hw) = ([0u32; 200], [0u32; 200], [1.0; 200], [1u32; 200]);
+/// let mut cpow = [0.0f64; 200];
+/// cpow[150] = 0.5;
+/// let r = Row { lobe: &lobe, out: &out, first: 0, d: &d, cpow: &cpow, hw_lo: &hw,
+///     hw_hi: &[0; 200], a: 1.0, c: 1.0, lobe_scale: 256.0, out_scale: 256.0 };
+/// let mut rs = RowSums::default();
+/// row_sums_hot(&k, &r, 0, [1.0, 100.0, f64::INFINITY, 200.0], &mut rs);
+/// // the lobe's error vs cos^n there is −128 LSB: group 150 / 64 = 2
+/// assert_eq!(rs.hot, [0, 1 << 2, 0, 0]);
+/// ```
+pub fn row_sums_hot<O: Sample>(
+    k: &super::Kernel,
+    r: &Row<O>,
+    zero: usize,
+    above: [f64; 4],
+    res: &mut RowSums,
+) {
+    dispatch(
+        k.isa(),
+        RowJob {
+            r,
+            zero,
+            above,
+            res,
+        },
+    );
+}
+
+struct MulJob<'a> {
+    c: &'a mut [f64],
+    x: &'a [f64],
+}
+
+impl Job for MulJob<'_> {
+    #[inline(always)]
+    fn run(self) {
+        for (c, &x) in self.c.iter_mut().zip(self.x) {
+            *c *= x;
+        }
+    }
+}
+
+/// `c[i] = c[i] · x[i]` over the common length, each product rounded once (the scalar loop's
+/// values), compiled for the kernel's ISA (the sweep's cos^n steps).
+pub(crate) fn mul_assign(k: &super::Kernel, c: &mut [f64], x: &[f64]) {
+    dispatch(k.isa(), MulJob { c, x });
 }
 
 pub(super) struct EnergyJob<'a, 'b, O> {

@@ -346,3 +346,291 @@ pub(crate) fn vec_lobe_loop<const LS: bool, const RM: u8>(
         lobe[i] = k.lobe::<LS, RM>(x[i], n[i]);
     }
 }
+
+/// One rounded product `rq(a·b)` on u64 limbs for the vector wide path's stages after the
+/// lobe (N·L, coefficient): `a < 2^49` (a value ≤ 1.0 of at most 48 fraction bits), `b < 2^64`;
+/// the exact product (< 2^113) as a `(hi, lo)` pair from four 32-bit limb products, then
+/// `(p + c + bit_s(p)·e) >> s` on the pair, exactly `Requant::apply` (which [`MulRq::new`]
+/// checks has no left shift).
+#[derive(Debug, Clone, Copy, Default)]
+struct MulRq {
+    ch: u64,
+    cl: u64,
+    /// The tie term's factor (1 for half-even).
+    e: u64,
+    /// `s ≥ 64`.
+    big: bool,
+    /// `s` mod 64 (s < 128).
+    s: u32,
+}
+
+impl MulRq {
+    fn new(r: &Requant) -> Option<MulRq> {
+        (r.l == 0 && r.s < 128 && r.e <= 1).then_some(MulRq {
+            ch: (r.c >> 64) as u64,
+            cl: r.c as u64,
+            e: r.e as u64,
+            big: r.s >= 64,
+            s: r.s % 64,
+        })
+    }
+
+    /// `rq(a·b)` as `(hi, lo)` (the result is `hi·2^64 + lo`).
+    #[inline(always)]
+    fn apply(&self, a: u64, b: u64) -> (u64, u64) {
+        const M: u64 = 0xFFFF_FFFF;
+        let (a0, a1, b0, b1) = (a & M, a >> 32, b & M, b >> 32);
+        let (p01, p10) = (a0 * b1, a1 * b0);
+        // a1 < 2^17: p10 and a1·b1 are below 2^49
+        let mid = p01.wrapping_add(p10);
+        let mc = (mid < p01) as u64;
+        let p00 = a0 * b0;
+        let lo = p00.wrapping_add(mid << 32);
+        let hi = a1 * b1 + (mid >> 32) + (mc << 32) + (lo < p00) as u64;
+        // the kept LSB (bit s of p) for the tie term
+        let bit = if self.big {
+            (hi >> self.s) & 1
+        } else {
+            (lo >> self.s) & 1
+        };
+        let add = self.cl.wrapping_add(bit * self.e);
+        let ca = (add < self.cl) as u64;
+        let lo2 = lo.wrapping_add(add);
+        let hi = hi + self.ch + ca + (lo2 < lo) as u64;
+        if self.big {
+            (0, hi >> self.s)
+        } else {
+            // s = 0: (hi << 1) << 63 is 0 in u64, as it must be
+            (hi >> self.s, (lo2 >> self.s) | ((hi << 1) << (63 - self.s)))
+        }
+    }
+}
+
+/// The stages after the lobe (N·L, coefficient) on u64 limbs for the vector wide path
+/// ([`MulRq`]); `None` when a stage does not fit it (an N·L product wider than 48 fraction
+/// bits, a coefficient of 64 bits or more, a left shift).
+#[derive(Debug, Clone)]
+pub(crate) struct PostConsts {
+    nl: Option<MulRq>,
+    coef: Option<MulRq>,
+    /// The coefficient per n (index n − 16), raw.
+    table: Vec<u64>,
+    /// Saturate: the output's largest raw value (u64::MAX when it wraps).
+    sat: u64,
+    /// Wrap: the output's raw mask (u64::MAX when it saturates).
+    wrap: u64,
+    /// Whether the coefficient's product saturates (else it wraps).
+    saturate: bool,
+}
+
+impl PostConsts {
+    pub(crate) fn new(p: &Pipeline) -> Option<PostConsts> {
+        if p.lobe_format().frac > 48 {
+            return None;
+        }
+        let nl = match &p.nl {
+            Some(s) if s.frac > 48 || s.input_frac > 63 => return None,
+            Some(s) => Some(MulRq::new(&s.rq)?),
+            None => None,
+        };
+        let saturate = p
+            .coef
+            .as_ref()
+            .is_some_and(|c| c.overflow == Overflow::Saturate);
+        let (coef, table, sat, wrap) = match &p.coef {
+            Some(c) => {
+                let max = c.out.max_raw() as u128;
+                if max > u64::MAX as u128 || c.coef.table.iter().any(|&v| v > u64::MAX as u128) {
+                    return None;
+                }
+                let table = c.coef.table.iter().map(|&v| v as u64).collect();
+                let (sat, wrap) = match c.overflow {
+                    Overflow::Saturate => (max as u64, u64::MAX),
+                    Overflow::Wrap => (u64::MAX, max as u64),
+                };
+                (Some(MulRq::new(&c.rq)?), table, sat, wrap)
+            }
+            None => (None, vec![], u64::MAX, u64::MAX),
+        };
+        Some(PostConsts {
+            nl,
+            coef,
+            table,
+            sat,
+            wrap,
+            saturate,
+        })
+    }
+}
+
+/// The output of every sample whose lobe is already in `io.lobe` (the vector wide lobe ran
+/// first), the stages after it on [`MulRq`]: the same values as [`eval_loop`].
+#[inline(always)]
+pub(crate) fn post_loop<const NL: bool, const COEF: bool>(k: &PostConsts, io: super::Io<u64, u64>) {
+    let super::Io {
+        n, nl, lobe, out, ..
+    } = io;
+    let len = out.len();
+    let (lobe, n) = (&lobe[..len], &n[..len]);
+    let nlv = if NL { &nl[..len] } else { &[][..] };
+    let (nlr, crq) = (k.nl.unwrap_or_default(), k.coef.unwrap_or_default());
+    let (table, sat, wrap, saturate) = (&k.table[..], k.sat, k.wrap, k.saturate);
+    for i in 0..len {
+        let mut s = lobe[i];
+        if NL {
+            // N·L ≤ 1.0: the product's high part is 0
+            s = nlr.apply(s, nlv[i]).1;
+        }
+        if COEF {
+            let (hi, lo) = crq.apply(s, table[(n[i] - N_MIN) as usize]);
+            // saturate: min(y, sat) on the pair; wrap: the low bits of y
+            s = if saturate && hi != 0 {
+                sat
+            } else {
+                lo.min(sat)
+            } & wrap;
+        }
+        out[i] = s;
+    }
+}
+
+/// [`post_loop`] on AVX-512: 8 lanes of u64 per step, the product from four 32-bit limb
+/// products, the shift by any `s < 128` without a branch (variable shifts by 64 or more give
+/// 0: `lo >> s | hi << (64 − s) | hi >> (s − 64)`, the counts as u64); the tail of fewer than
+/// 8 samples on [`MulRq::apply`].
+#[cfg(target_arch = "x86_64")]
+pub(crate) mod avx512 {
+    use super::{MulRq, PostConsts};
+    use crate::datapath::{N_MAX, N_MIN};
+    use std::arch::x86_64::*;
+
+    /// The constants of one [`MulRq`] as vectors.
+    #[derive(Clone, Copy)]
+    struct V {
+        ch: __m512i,
+        cl: __m512i,
+        e: __m512i,
+        s: __m512i,
+        s64: __m512i,
+        l64: __m512i,
+    }
+
+    #[target_feature(enable = "avx2,avx512f,avx512bw,avx512dq,avx512vl")]
+    fn consts(r: &MulRq) -> V {
+        let s = r.s as u64 + if r.big { 64 } else { 0 };
+        let b = |v: u64| _mm512_set1_epi64(v as i64);
+        V {
+            ch: b(r.ch),
+            cl: b(r.cl),
+            e: b(r.e),
+            s: b(s),
+            s64: b(s.wrapping_sub(64)),
+            l64: b(64u64.wrapping_sub(s)),
+        }
+    }
+
+    /// `rq(a·b)` per lane as `(hi, lo)` (`a < 2^49`, any `b`).
+    #[inline]
+    #[target_feature(enable = "avx2,avx512f,avx512bw,avx512dq,avx512vl")]
+    fn apply(v: &V, a: __m512i, b: __m512i) -> (__m512i, __m512i) {
+        let (a1, b1) = (_mm512_srli_epi64::<32>(a), _mm512_srli_epi64::<32>(b));
+        let p00 = _mm512_mul_epu32(a, b);
+        let p01 = _mm512_mul_epu32(a, b1);
+        let p10 = _mm512_mul_epu32(a1, b);
+        let p11 = _mm512_mul_epu32(a1, b1);
+        let mid = _mm512_add_epi64(p01, p10);
+        let mc = _mm512_cmplt_epu64_mask(mid, p01);
+        let lo = _mm512_add_epi64(p00, _mm512_slli_epi64::<32>(mid));
+        let cl = _mm512_cmplt_epu64_mask(lo, p00);
+        let one = _mm512_set1_epi64(1);
+        let mut hi = _mm512_add_epi64(p11, _mm512_srli_epi64::<32>(mid));
+        hi = _mm512_mask_add_epi64(hi, mc, hi, _mm512_set1_epi64(1 << 32));
+        hi = _mm512_mask_add_epi64(hi, cl, hi, one);
+        // the kept LSB, bit s of (hi, lo)
+        let bit = _mm512_and_si512(
+            _mm512_or_si512(_mm512_srlv_epi64(lo, v.s), _mm512_srlv_epi64(hi, v.s64)),
+            one,
+        );
+        let add = _mm512_add_epi64(v.cl, _mm512_mullo_epi64(bit, v.e));
+        let ca = _mm512_cmplt_epu64_mask(add, v.cl);
+        let lo2 = _mm512_add_epi64(lo, add);
+        let cb = _mm512_cmplt_epu64_mask(lo2, lo);
+        hi = _mm512_add_epi64(hi, v.ch);
+        hi = _mm512_mask_add_epi64(hi, ca, hi, one);
+        hi = _mm512_mask_add_epi64(hi, cb, hi, one);
+        let rlo = _mm512_or_si512(
+            _mm512_or_si512(_mm512_srlv_epi64(lo2, v.s), _mm512_sllv_epi64(hi, v.l64)),
+            _mm512_srlv_epi64(hi, v.s64),
+        );
+        (_mm512_srlv_epi64(hi, v.s), rlo)
+    }
+
+    /// The output of every sample whose lobe is in `io.lobe`.
+    ///
+    /// # Safety
+    /// The CPU must have AVX-512 F, BW, DQ and VL.
+    #[target_feature(enable = "avx2,avx512f,avx512bw,avx512dq,avx512vl")]
+    pub(crate) unsafe fn post_loop<const NL: bool, const COEF: bool>(
+        k: &PostConsts,
+        io: super::super::Io<u64, u64>,
+    ) {
+        let super::super::Io {
+            n, nl, lobe, out, ..
+        } = io;
+        let len = out.len();
+        let (lobe, n) = (&lobe[..len], &n[..len]);
+        let nlv = if NL { &nl[..len] } else { &[][..] };
+        let (nlr, crq) = (k.nl.unwrap_or_default(), k.coef.unwrap_or_default());
+        let (vn, vc) = (consts(&nlr), consts(&crq));
+        let (sat, wrap) = (
+            _mm512_set1_epi64(k.sat as i64),
+            _mm512_set1_epi64(k.wrap as i64),
+        );
+        let n0 = _mm512_set1_epi64(N_MIN as i64);
+        // the gathers below index the table by n − N_MIN unchecked
+        assert!(
+            !COEF || n.iter().all(|&v| (N_MIN..=N_MAX).contains(&v)),
+            "n outside 16..=1024"
+        );
+        let full = len / 8 * 8;
+        for i in (0..full).step_by(8) {
+            // SAFETY: i + 8 ≤ len for every slice read and written
+            unsafe {
+                let mut s = _mm512_loadu_si512(lobe.as_ptr().add(i).cast());
+                if NL {
+                    let w = _mm512_loadu_si512(nlv.as_ptr().add(i).cast());
+                    s = apply(&vn, s, w).1;
+                }
+                if COEF {
+                    let nv = _mm512_cvtepu16_epi64(_mm_loadu_si128(n.as_ptr().add(i).cast()));
+                    let idx = _mm512_sub_epi64(nv, n0);
+                    // n in N_MIN..=N_MAX: idx indexes the table
+                    let c = _mm512_i64gather_epi64::<8>(idx, k.table.as_ptr().cast());
+                    let (hi, lo) = apply(&vc, s, c);
+                    let mut y = _mm512_min_epu64(lo, sat);
+                    if k.saturate {
+                        let over = _mm512_test_epi64_mask(hi, hi);
+                        y = _mm512_mask_mov_epi64(y, over, sat);
+                    }
+                    s = _mm512_and_si512(y, wrap);
+                }
+                _mm512_storeu_si512(out.as_mut_ptr().add(i).cast(), s);
+            }
+        }
+        for i in full..len {
+            let mut s = lobe[i];
+            if NL {
+                s = nlr.apply(s, nlv[i]).1;
+            }
+            if COEF {
+                let (hi, lo) = crq.apply(s, k.table[(n[i] - N_MIN) as usize]);
+                s = if k.saturate && hi != 0 {
+                    k.sat
+                } else {
+                    lo.min(k.sat)
+                } & k.wrap;
+            }
+            out[i] = s;
+        }
+    }
+}

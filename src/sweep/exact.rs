@@ -43,6 +43,21 @@ pub struct ExactChecked {
     pub uncertain: [f64; 4],
 }
 
+impl ExactChecked {
+    /// Leave open the statistics whose maximum might be among a shard's skipped samples:
+    /// `bound[k] > 0` bounds those samples' |error| (see `Acc::skipped_bounds`). The exact
+    /// maximum of such a statistic is at most the larger of its certified maximum and that
+    /// bound, so the statistic is uncertain with at least that bound.
+    pub(super) fn leave_open(&mut self, bound: [f64; 4], max: [f64; 4]) {
+        for k in 0..4 {
+            if bound[k] > 0.0 {
+                self.uncertain[k] = self.uncertain[k].max(bound[k]).max(max[k]);
+            }
+        }
+        self.max_argmax = self.uncertain.iter().all(|&u| u == 0.0);
+    }
+}
+
 fn all_zero(v: &[f64; 4]) -> bool {
     v.iter().all(|&x| x == 0.0)
 }
@@ -74,13 +89,20 @@ impl Near {
         self.max - self.window - 4.0 * U * self.max
     }
 
+    /// The threshold given that some sample of the sweep reached `seen`: samples below it
+    /// cannot be candidates.
+    #[inline]
+    pub(super) fn threshold_at(&self, seen: f64) -> f64 {
+        let m = self.max.max(seen);
+        m - self.window - 4.0 * U * m
+    }
+
     /// Whether a row whose largest |error| is `row_max` can hold a candidate, given that
     /// some sample of the sweep reached `seen`.
     #[inline]
     pub(super) fn wants(&self, row_max: f64, seen: f64) -> bool {
-        let m = self.max.max(seen);
         // NaN rows are scanned (their samples are skipped one by one)
-        row_max.is_nan() || row_max >= m - self.window - 4.0 * U * m
+        row_max.is_nan() || row_max >= self.threshold_at(seen)
     }
 
     /// The running maximum.

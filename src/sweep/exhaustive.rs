@@ -5,8 +5,8 @@
 use super::plan::{Ctx, Part};
 use super::refs::CosPow;
 use super::stats::{ArgMax, Stats};
-use crate::datapath::{energy_weight, N_MIN};
-use crate::kernel::stats::{errors, row_sums_zero, ErrRow, Row, RowSums, Sample, WIDE_BELOW};
+use crate::datapath::{energy_weight, N_MAX, N_MIN};
+use crate::kernel::stats::{errors, row_sums_hot, ErrRow, Row, RowSums, Sample, HOT, WIDE_BELOW};
 use crate::kernel::Kernel;
 use crate::reference::Model;
 use std::sync::atomic::Ordering::Relaxed;
@@ -16,6 +16,8 @@ pub(super) trait Buf: Sample + Default {
     fn from_u64(v: u64) -> Self;
     fn eval(k: &Kernel, x: &[Self], n: &[u16], nl: Option<&[Self]>, l: &mut [Self], o: &mut [Self]);
     fn lobe(k: &Kernel, x: &[Self], n: &[u16], l: &mut [Self]);
+    /// This type's block buffers in `s`.
+    fn block(s: &mut Scratch) -> &mut Block<Self>;
 }
 
 impl Buf for u32 {
@@ -27,6 +29,9 @@ impl Buf for u32 {
     }
     fn lobe(k: &Kernel, x: &[u32], n: &[u16], l: &mut [u32]) {
         k.lobe_u32(x, n, l)
+    }
+    fn block(s: &mut Scratch) -> &mut Block<u32> {
+        &mut s.b32
     }
 }
 
@@ -40,6 +45,9 @@ impl Buf for u64 {
     fn lobe(k: &Kernel, x: &[u64], n: &[u16], l: &mut [u64]) {
         k.lobe(x, n, l)
     }
+    fn block(s: &mut Scratch) -> &mut Block<u64> {
+        &mut s.b64
+    }
 }
 
 /// Energy weight × half-cells of code `x`, split at 32 bits.
@@ -49,8 +57,9 @@ pub(super) fn hw_split(model: Model, x: u64, one: u64, f_in: u32) -> (u32, u32) 
     (hw as u32, (hw >> 32) as u32)
 }
 
-/// One exhaustive block's per-code inputs and kernel outputs, over the codes `base..hi`.
-struct Block<O> {
+/// One exhaustive block's per-code inputs and kernel outputs, over the codes `base..hi`
+/// (refilled for every chunk: the buffers are reused, see [`Scratch`]).
+pub(super) struct Block<O> {
     x: Vec<O>,
     /// `1 − x` in f64.
     d: Vec<f64>,
@@ -65,25 +74,62 @@ struct Block<O> {
     out: Vec<O>,
 }
 
+impl<O: Buf> Default for Block<O> {
+    fn default() -> Block<O> {
+        Block {
+            x: vec![],
+            d: vec![],
+            hw_lo: vec![],
+            hw_hi: vec![],
+            cos: CosPow::new(vec![], N_MIN),
+            nl: None,
+            n: vec![],
+            lobe: vec![],
+            out: vec![],
+        }
+    }
+}
+
+/// A thread's exhaustive block buffers, kept from chunk to chunk so that a chunk allocates
+/// nothing.
+#[derive(Default)]
+pub(super) struct Scratch {
+    b32: Block<u32>,
+    b64: Block<u64>,
+}
+
 impl<O: Buf> Block<O> {
-    fn new(ctx: &Ctx, base: u64, hi: u64, n0: u16) -> Block<O> {
+    /// Refill for the codes `base..hi`, cos^n at `n0`.
+    fn fill(&mut self, ctx: &Ctx, base: u64, hi: u64, n0: u16) {
         let inv = 1.0 / ctx.one as f64;
         let len = (hi - base) as usize;
-        let xf: Vec<f64> = (base..hi).map(|x| x as f64 * inv).collect();
-        let (hw_lo, hw_hi) = (base..hi)
-            .map(|x| hw_split(ctx.model, x, ctx.one, ctx.p.f_in))
-            .unzip();
-        Block {
-            x: (base..hi).map(O::from_u64).collect(),
-            d: xf.iter().map(|&x| 1.0 - x).collect(),
-            hw_lo,
-            hw_hi,
-            cos: CosPow::new(xf, n0),
-            nl: ctx.nl_one.map(|v| vec![O::from_u64(v); len]),
-            n: vec![0; len],
-            lobe: vec![O::default(); len],
-            out: vec![O::default(); len],
+        let codes = base..hi;
+        self.x.clear();
+        self.x.extend(codes.clone().map(O::from_u64));
+        self.d.clear();
+        self.d.extend(codes.clone().map(|x| 1.0 - x as f64 * inv));
+        self.hw_lo.clear();
+        self.hw_hi.clear();
+        for x in codes.clone() {
+            let (l, h) = hw_split(ctx.model, x, ctx.one, ctx.p.f_in);
+            self.hw_lo.push(l);
+            self.hw_hi.push(h);
         }
+        self.cos.restart(codes.map(|x| x as f64 * inv), n0);
+        match ctx.nl_one {
+            Some(v) => {
+                let nl = self.nl.get_or_insert_with(Vec::new);
+                nl.clear();
+                nl.resize(len, O::from_u64(v));
+            }
+            None => self.nl = None,
+        }
+        for v in [&mut self.lobe, &mut self.out] {
+            v.clear();
+            v.resize(len, O::default());
+        }
+        self.n.clear();
+        self.n.resize(len, 0);
     }
 
     /// Evaluate the codes from buffer index `r0 + q` on at `n`; the `q` before it are known
@@ -130,6 +176,8 @@ pub(super) struct Layout {
     pub(super) start: u64,
     /// The first buffered code.
     pub(super) base: u64,
+    /// Every code of the chunk is skipped at every n of its group.
+    pub(super) all_skipped: bool,
 }
 
 impl Layout {
@@ -183,6 +231,7 @@ impl Ctx {
             hi,
             start,
             base,
+            all_skipped: g >= hi,
         }
     }
 
@@ -193,10 +242,26 @@ impl Ctx {
     /// they are added in bulk as samples with error 0 (count, exact, faithful; lobe and output
     /// 0, so no decrease and no energy). Each evaluated row starts one code before its first
     /// evaluated code, for the monotonicity pair (and that code is checked to be unlit).
-    pub(super) fn block<O: Buf>(&self, part: &mut Part, lo: u64, hi: u64, n_lo: u16, n_hi: u16) {
+    ///
+    /// A chunk whose codes are all skipped at every n of its group evaluates nothing: that
+    /// every skipped code is unlit is checked once per n by [`Ctx::cut_is_unlit`].
+    pub(super) fn block<O: Buf>(
+        &self,
+        part: &mut Part,
+        scratch: &mut Scratch,
+        lo: u64,
+        hi: u64,
+        n_lo: u16,
+        n_hi: u16,
+    ) {
         let lay = self.layout(lo, hi, n_lo, n_hi);
         let (start, base) = (lay.start, lay.base);
-        let mut b = Block::<O>::new(self, base, hi, n_lo);
+        if lay.all_skipped {
+            self.add_skipped(part, hi - lo, hi - start - 1, n_lo, n_hi);
+            return;
+        }
+        let b = O::block(scratch);
+        b.fill(self, base, hi, n_lo);
         let rows: Vec<_> = (n_lo..=n_hi).map(|n| lay.row(self, n)).collect();
         // cos^n is needed from the smallest start of the rows still to come
         let mut from: Vec<usize> = rows.iter().map(|r| r.1).collect();
@@ -215,14 +280,45 @@ impl Ctx {
             }
             let row = b.row(self, n, r0, first);
             let mut rs = RowSums::default();
-            row_sums_zero(&self.k, &row, q, &mut rs);
+            let seen = |k: usize| f64::from_bits(self.seen[k].load(Relaxed));
+            let above = std::array::from_fn(|k| part.near[k].threshold_at(seen(k)));
+            row_sums_hot(&self.k, &row, q, above, &mut rs);
             self.add_row(part, &row, &rs, base + r0 as u64, n, s - lo);
             // every pair (x − 1, x) of start..hi; the skipped ones are (0, 0)
             part.acc.pairs += hi - start - 1;
             if let Some(&f) = from.get(i + 1) {
-                b.cos.step_from(f);
+                b.cos.step_from_on(f, &self.k);
             }
         }
+    }
+
+    /// Add a chunk whose `codes` are all skipped at every n in `n_lo..=n_hi` (with `pairs`
+    /// monotonicity pairs per n, all (0, 0)): what [`Ctx::add_row`] adds for them.
+    fn add_skipped(&self, part: &mut Part, codes: u64, pairs: u64, n_lo: u16, n_hi: u16) {
+        let rows = (n_hi - n_lo + 1) as u64;
+        let acc = &mut part.acc;
+        for st in [
+            &mut acc.lobe_cs16,
+            &mut acc.lobe_cos_n,
+            &mut acc.out_cs16,
+            &mut acc.out_cos_n,
+        ] {
+            st.count += codes * rows;
+            st.exact += codes * rows;
+            st.faithful += codes * rows;
+        }
+        acc.pairs += pairs * rows;
+        part.skip.any = true;
+    }
+
+    /// Whether every skipped code is unlit (lobe and output 0): the code below each n's skip
+    /// cutoff is evaluated with the scalar model (every stage is monotone in x, so the codes
+    /// below it are unlit too). A run whose cutoff fails this is redone without skipping.
+    pub(super) fn cut_is_unlit(&self) -> bool {
+        (N_MIN..=N_MAX).all(|n| match self.cut.get((n - N_MIN) as usize) {
+            Some(&c) if c > 0 => self.p.eval_raw(c - 1, n, self.nl_one.unwrap_or(0)) == (0, 0),
+            _ => true,
+        })
     }
 
     /// Add one row's sums `rs` (its codes from `x0` on, at `n`) and the `skipped` codes below
@@ -244,14 +340,22 @@ impl Ctx {
             &mut acc.out_cs16,
             &mut acc.out_cos_n,
         ];
-        // the candidates for the exact maxima (`exact.rs`): rows that can hold one
-        let seen = |k: usize| f64::from_bits(self.seen[k].load(Relaxed));
-        let want: [bool; 4] = std::array::from_fn(|k| near[k].wants(rs.err[k].max_abs(), seen(k)));
-        if want.iter().any(|&w| w) {
-            for i in row.first..row.lobe.len() {
-                let e = errors(row, i);
-                for k in (0..4).filter(|&k| want[k]) {
-                    near[k].offer(e[k], x0 + i as u64, n, self.nl_one);
+        // the candidates for the exact maxima (`exact.rs`): the groups of samples the row
+        // reduction marked as reaching the threshold ([`Near::threshold_at`])
+        let any = rs.hot.iter().fold(0, |a, &h| a | h);
+        if any != 0 {
+            let len = row.lobe.len();
+            for b in (0..128).filter(|&b| any >> b & 1 == 1) {
+                let end = if b == 127 {
+                    len
+                } else {
+                    ((b + 1) * HOT).min(len)
+                };
+                for i in (b * HOT).max(row.first)..end {
+                    let e = errors(row, i);
+                    for k in (0..4).filter(|&k| rs.hot[k] >> b & 1 == 1) {
+                        near[k].offer(e[k], x0 + i as u64, n, self.nl_one);
+                    }
                 }
             }
             for (k, nr) in near.iter().enumerate() {
@@ -299,7 +403,10 @@ fn merge_row<O: Sample>(
     let m = er.max_abs();
     let better = match st.argmax {
         None => true,
-        Some(am) => m > st.max_lsb || (m == st.max_lsb && am.n > n),
+        // every candidate of the row has a key ≥ (n, its first measured code)
+        Some(am) => {
+            m > st.max_lsb || (m == st.max_lsb && (n, x0 + row.first as u64) < (am.n, am.x))
+        }
     };
     if better && row.first < row.lobe.len() {
         // the samples before `max_from` are below the maximum
@@ -327,6 +434,7 @@ mod tests {
     use super::super::exact::Near;
     use super::super::plan::{Chunk, Ctx, Part};
     use super::super::spec::{Mode, Spec};
+    use super::Scratch;
     use crate::datapath::{Config, Pipeline, N_MIN};
 
     fn run(ctx: &Ctx) -> Part {
@@ -340,7 +448,7 @@ mod tests {
                     near: ctx.window.map(Near::new),
                     ..Part::default()
                 };
-                ctx.block::<u32>(&mut part, lo, hi, n_lo, n_hi);
+                ctx.block::<u32>(&mut part, &mut Scratch::default(), lo, hi, n_lo, n_hi);
                 part
             })
             .fold(Part::default(), Part::merge)

@@ -123,43 +123,76 @@ pub enum SkipPlan {
 }
 
 impl Ctx {
-    fn run_chunk(&self, chunk: Chunk) -> Part {
-        let mut part = Part {
-            near: self.window.map(exact::Near::new),
-            ..Part::default()
-        };
+    /// Run `chunk`, adding what it measures to `part`.
+    fn run_chunk(&self, part: &mut Part, scratch: &mut exhaustive::Scratch, chunk: Chunk) {
         let fits = self.k.eval_fits_u32();
         match chunk {
             Chunk::Block { lo, hi, n_lo, n_hi } if fits => {
-                self.block::<u32>(&mut part, lo, hi, n_lo, n_hi)
+                self.block::<u32>(part, scratch, lo, hi, n_lo, n_hi)
             }
-            Chunk::Block { lo, hi, n_lo, n_hi } => self.block::<u64>(&mut part, lo, hi, n_lo, n_hi),
+            Chunk::Block { lo, hi, n_lo, n_hi } => {
+                self.block::<u64>(part, scratch, lo, hi, n_lo, n_hi)
+            }
             Chunk::Energy { lo, hi } if fits => self.energy::<u32>(&mut part.acc, lo, hi),
             Chunk::Energy { lo, hi } => self.energy::<u64>(&mut part.acc, lo, hi),
             Chunk::Strata { n } => {
                 let Mode::Sampled { samples, seed } = self.mode else {
                     unreachable!("strata chunks exist only in sampled mode")
                 };
-                self.strata(&mut part, n, samples, seed)
+                self.strata(part, n, samples, seed)
             }
-            Chunk::Hard => self.hard(&mut part),
+            Chunk::Hard => self.hard(part),
         }
-        part
     }
 
     /// Run the chunks `range` and merge them.
+    ///
+    /// Each of rayon's jobs adds its chunks into one [`Part`] with one set of buffers (a
+    /// chunk allocates and merges nothing); the jobs' parts are merged at the end (exact and
+    /// order-independent). The chunks are visited in the order of a golden-ratio stride
+    /// ([`spread`]), so that every job gets its share of the costly chunks: an exhaustive
+    /// sweep's lit chunks are bunched at the top codes, and a job's chunks run one after the
+    /// other (in the plain order one job got all of them and the other core idled).
     fn run_range(&self, range: std::ops::Range<usize>, progress: Progress) -> Part {
-        range
+        let new = || {
+            let part = Part {
+                near: self.window.map(exact::Near::new),
+                ..Part::default()
+            };
+            (part, exhaustive::Scratch::default())
+        };
+        let len = range.len() as u64;
+        let step = spread(len);
+        let mut part = (0..len)
             .into_par_iter()
-            .map(|i| {
-                let chunk = self.chunk(i as u64);
-                let mut part = self.run_chunk(chunk);
-                part.acc.chunks = ChunkSet::from_range(i as u32..i as u32 + 1);
+            .fold(new, |(mut part, mut scratch), j| {
+                let chunk = self.chunk(range.start as u64 + (j * step) % len);
+                self.run_chunk(&mut part, &mut scratch, chunk);
                 progress(self.chunk_work(&chunk));
-                part
+                (part, scratch)
             })
-            .reduce(Part::default, Part::merge)
+            .map(|(part, _)| part)
+            .reduce(Part::default, Part::merge);
+        part.acc.chunks = ChunkSet::from_range(range.start as u32..range.end as u32);
+        part
     }
+}
+
+/// A step coprime with `len` near `len / φ`: `j ↦ j·step mod len` visits every index of
+/// `0..len` once, and any run of consecutive `j` spreads evenly over `0..len`.
+fn spread(len: u64) -> u64 {
+    fn gcd(a: u64, b: u64) -> u64 {
+        if b == 0 {
+            a
+        } else {
+            gcd(b, a % b)
+        }
+    }
+    let mut s = ((len as f64 * 0.618_033_988_749_895) as u64).max(1);
+    while gcd(s, len) > 1 {
+        s += 1;
+    }
+    s
 }
 
 /// How many chunks the sweep of `cfgs` has in `shard` (for a progress bar).
@@ -235,12 +268,21 @@ pub fn run_config_with(
                 .then(|| crate::exact::tie_counts(&p, spec.n_lo, spec.n_hi))
         },
     );
-    if plan == SkipPlan::ForceRerun || !skip_is_exact(&part.acc, part.skip) {
+    part.skip.bad |= !ctx.cut_is_unlit();
+    // A part of the sweep (a shard) whose maximum might be among its skipped samples leaves
+    // that maximum open instead of redoing its range without skipping (its shard of a 32-bit
+    // sweep may be nothing but skipped codes): the statistic is marked uncertain, bounded by
+    // what a skipped sample can reach, and the merge settles it ([`Merger::finish`]). The
+    // whole sweep reruns.
+    let open = range != (0..total as usize) && !part.skip.bad;
+    let exact = skip_is_exact(&part.acc, part.skip);
+    if plan == SkipPlan::ForceRerun || (!exact && !open) {
         // a skipped sample might hold a maximum (or the plan was wrong): redo without skipping
         ctx.cut.clear();
         part = ctx.run_range(range, &|_| {});
         part.paths.reran_unskipped = true;
     }
+    let skipped_bound = (!ctx.cut.is_empty() && part.skip.any).then(|| part.acc.skipped_bounds());
     let a = &mut part.acc;
     let stats = [
         &mut a.lobe_cs16,
@@ -248,7 +290,12 @@ pub fn run_config_with(
         &mut a.out_cs16,
         &mut a.out_cos_n,
     ];
-    let exact_checked = exact::certify(&ctx, stats, &mut part.near);
+    let mut exact_checked = exact::certify(&ctx, stats, &mut part.near);
+    if let Some(b) = skipped_bound {
+        let a = &part.acc;
+        let max = [&a.lobe_cs16, &a.lobe_cos_n, &a.out_cs16, &a.out_cos_n].map(|s| s.max_lsb);
+        exact_checked.leave_open(b, max);
+    }
     Ok(ConfigRun {
         config: p.config().clone(),
         mode: ctx.mode,

@@ -122,6 +122,28 @@ pub(super) fn skip_is_exact(acc: &Acc, skip: Skip) -> bool {
                 && acc.out_cos_n.max_lsb > SKIP_TOL))
 }
 
+impl Acc {
+    /// Per statistic ([`crate::exact::Stat::ALL`]'s order), when its measured maximum does not
+    /// exceed what a skipped sample can reach (see [`skip_is_exact`]): a bound of the skipped
+    /// samples' exact |error| that is above every one of them (the least positive f64 for
+    /// cs_16, whose skipped errors are exactly 0, and [`SKIP_TOL`] for cos^n); else 0.
+    pub(super) fn skipped_bounds(&self) -> [f64; 4] {
+        let open = |m: f64, tol: f64| {
+            if m > tol {
+                0.0
+            } else {
+                tol.max(f64::MIN_POSITIVE)
+            }
+        };
+        [
+            open(self.lobe_cs16.max_lsb, 0.0),
+            open(self.lobe_cos_n.max_lsb, SKIP_TOL),
+            open(self.out_cs16.max_lsb, 0.0),
+            open(self.out_cos_n.max_lsb, SKIP_TOL),
+        ]
+    }
+}
+
 /// Every skipped sample's |error| vs cos^n (lobe and output) is below this many LSBs, so it
 /// adds exactly what an error of 0 adds to the counts and fixed-point sums
 /// (`trunc(e·2^24) = 0` needs |e| < 2^−24, `trunc(e²·2^16) = 0` needs |e| < 2^−8).

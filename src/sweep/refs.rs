@@ -65,6 +65,14 @@ impl CosPow {
         CosPow { x, c }
     }
 
+    /// Start again at exponent `n0` for the cosines `x`, reusing the buffers.
+    pub(super) fn restart(&mut self, x: impl Iterator<Item = f64>, n0: u16) {
+        self.x.clear();
+        self.x.extend(x);
+        self.c.clear();
+        self.c.extend(self.x.iter().map(|&x| cos_n_at(x, n0)));
+    }
+
     /// cos^n of each cosine at the current n.
     pub fn values(&self) -> &[f64] {
         &self.c
@@ -73,6 +81,12 @@ impl CosPow {
     /// Advance to the next n.
     pub fn step(&mut self) {
         self.step_from(0);
+    }
+
+    /// [`CosPow::step_from`] compiled for `k`'s ISA (the same values).
+    pub(super) fn step_from_on(&mut self, i: usize, k: &crate::kernel::Kernel) {
+        let i = i.min(self.c.len());
+        crate::kernel::stats::mul_assign(k, &mut self.c[i..], &self.x[i..]);
     }
 
     /// Advance to the next n the cosines from index `i` on (the values before it are not
