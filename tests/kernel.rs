@@ -239,7 +239,13 @@ fn wide_vector_path_matches_the_model_at_32_to_48_bits() {
                     Kernel::new(&p).post_is_wide_vector(),
                     "f {f} {round:?} {overflow:?}: N·L and coefficient on the limb path"
                 );
-                check(&p, 4099, f as u64 * 131 + j as u64 * 7 + o as u64).unwrap();
+                let seed = f as u64 * 131 + j as u64 * 7 + o as u64;
+                check(&p, 4099, seed).unwrap();
+                // one n for every sample (a sweep's row: the coefficient is broadcast)
+                let (x, _, nl) = inputs(&p, 1001, seed);
+                for n in [16u16, 300 + j as u16, 1024] {
+                    check_on(&p, &x, &vec![n; x.len()], &nl).unwrap();
+                }
             }
         }
     }

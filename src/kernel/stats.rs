@@ -174,14 +174,12 @@ pub(crate) fn errors<O: Sample>(r: &Row<O>, i: usize) -> [f64; 4] {
 
 #[inline(always)]
 fn reduce(acc: &mut ErrRow, e: &[f64], start: usize) -> u64 {
-    let (mut ex, mut fa, mut sb, mut qb, mut mx) = (0u64, 0u64, 0u64, 0u64, 0u64);
+    // the counts and the maximum first: the maximum picks the sums' path
+    let (mut ex, mut fa, mut mx) = (0u64, 0u64, 0u64);
     for &e in e {
         let a = e.abs();
         ex += (a <= 0.5) as u64;
         fa += (a < 1.0) as u64;
-        // integer-valued f64s to integers by an offset (vectorizes, unlike `as`)
-        sb = sb.wrapping_add(((e * SUM_SCALE).trunc() + M51).to_bits());
-        qb = qb.wrapping_add(((e * e * SQ_SCALE).trunc() + M52).to_bits());
         mx = mx.max(a.to_bits());
     }
     let m = e.len() as u64;
@@ -192,6 +190,12 @@ fn reduce(acc: &mut ErrRow, e: &[f64], start: usize) -> u64 {
         acc.max_from = start;
     }
     if mx < EXACT_BELOW.to_bits() {
+        let (mut sb, mut qb) = (0u64, 0u64);
+        for &e in e {
+            // integer-valued f64s to integers by an offset (vectorizes, unlike `as`)
+            sb = sb.wrapping_add(((e * SUM_SCALE).trunc() + M51).to_bits());
+            qb = qb.wrapping_add(((e * e * SQ_SCALE).trunc() + M52).to_bits());
+        }
         acc.sum += sb.wrapping_sub(m.wrapping_mul(M51.to_bits())) as i64 as i128;
         acc.sumsq += qb.wrapping_sub(m.wrapping_mul(M52.to_bits())) as u128;
     } else {

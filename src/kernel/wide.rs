@@ -587,11 +587,20 @@ pub(crate) mod avx512 {
             _mm512_set1_epi64(k.wrap as i64),
         );
         let n0 = _mm512_set1_epi64(N_MIN as i64);
-        // the gathers below index the table by n − N_MIN unchecked
+        // the gathers below index the table by n − N_MIN unchecked (min and max in one
+        // branch-free pass, which vectorizes)
+        let (mut lo_n, mut hi_n) = (u16::MAX, 0);
+        for &v in n {
+            lo_n = lo_n.min(v);
+            hi_n = hi_n.max(v);
+        }
         assert!(
-            !COEF || n.iter().all(|&v| (N_MIN..=N_MAX).contains(&v)),
+            !COEF || len == 0 || (N_MIN <= lo_n && hi_n <= N_MAX),
             "n outside 16..=1024"
         );
+        // one n for every sample (a sweep's row): the coefficient broadcast, not gathered
+        let one_n = (COEF && len > 0 && lo_n == hi_n)
+            .then(|| _mm512_set1_epi64(k.table[(lo_n - N_MIN) as usize] as i64));
         let full = len / 8 * 8;
         for i in (0..full).step_by(8) {
             // SAFETY: i + 8 ≤ len for every slice read and written
@@ -602,10 +611,16 @@ pub(crate) mod avx512 {
                     s = apply(&vn, s, w).1;
                 }
                 if COEF {
-                    let nv = _mm512_cvtepu16_epi64(_mm_loadu_si128(n.as_ptr().add(i).cast()));
-                    let idx = _mm512_sub_epi64(nv, n0);
-                    // n in N_MIN..=N_MAX: idx indexes the table
-                    let c = _mm512_i64gather_epi64::<8>(idx, k.table.as_ptr().cast());
+                    let c = match one_n {
+                        Some(c) => c,
+                        None => {
+                            let nv =
+                                _mm512_cvtepu16_epi64(_mm_loadu_si128(n.as_ptr().add(i).cast()));
+                            let idx = _mm512_sub_epi64(nv, n0);
+                            // n in N_MIN..=N_MAX: idx indexes the table
+                            _mm512_i64gather_epi64::<8>(idx, k.table.as_ptr().cast())
+                        }
+                    };
                     let (hi, lo) = apply(&vc, s, c);
                     let mut y = _mm512_min_epu64(lo, sat);
                     if k.saturate {

@@ -99,8 +99,9 @@ pub(super) struct Scratch {
 }
 
 impl<O: Buf> Block<O> {
-    /// Refill for the codes `base..hi`, cos^n at `n0`.
-    fn fill(&mut self, ctx: &Ctx, base: u64, hi: u64, n0: u16) {
+    /// Refill for the codes `base..hi`, cos^n at `n0`; the energy weights only from code
+    /// `hw_from` on (0 below it: no row reads them, see [`Ctx::block`]).
+    fn fill(&mut self, ctx: &Ctx, base: u64, hi: u64, n0: u16, hw_from: u64) {
         let inv = 1.0 / ctx.one as f64;
         let len = (hi - base) as usize;
         let codes = base..hi;
@@ -110,7 +111,10 @@ impl<O: Buf> Block<O> {
         self.d.extend(codes.clone().map(|x| 1.0 - x as f64 * inv));
         self.hw_lo.clear();
         self.hw_hi.clear();
-        for x in codes.clone() {
+        let hw_from = hw_from.clamp(base, hi);
+        self.hw_lo.resize((hw_from - base) as usize, 0);
+        self.hw_hi.resize((hw_from - base) as usize, 0);
+        for x in hw_from..hi {
             let (l, h) = hw_split(ctx.model, x, ctx.one, ctx.p.f_in);
             self.hw_lo.push(l);
             self.hw_hi.push(h);
@@ -260,8 +264,23 @@ impl Ctx {
             self.add_skipped(part, hi - lo, hi - start - 1, n_lo, n_hi);
             return;
         }
+        // the energy sums read the weights from each row's first code not known to be zero
+        // on (`Layout::known_zero`: at least `zero(n) − 1`), so the codes below the smallest
+        // of those need none (and computing them is most of a known-zero chunk's set-up)
+        let hw_from = if self.cut.is_empty() {
+            base
+        } else {
+            (n_lo..=n_hi)
+                .map(|n| {
+                    self.zero[(n - N_MIN) as usize]
+                        .clamp(lo, hi)
+                        .saturating_sub(1)
+                })
+                .min()
+                .unwrap_or(base)
+        };
         let b = O::block(scratch);
-        b.fill(self, base, hi, n_lo);
+        b.fill(self, base, hi, n_lo, hw_from);
         let rows: Vec<_> = (n_lo..=n_hi).map(|n| lay.row(self, n)).collect();
         // cos^n is needed from the smallest start of the rows still to come
         let mut from: Vec<usize> = rows.iter().map(|r| r.1).collect();

@@ -320,3 +320,31 @@ pub fn run(cfgs: &[Config], spec: &Spec, shard: Shard, progress: Progress) -> Re
         configs,
     })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::spread;
+
+    /// The golden-ratio stride visits every chunk once, and its first half of the visits
+    /// covers each half of the range about equally (the lit chunks sit at the top).
+    #[test]
+    fn the_stride_is_a_permutation_that_spreads() {
+        for len in [1u64, 2, 3, 16, 17, 1000, 4096, 65_537, 1_048_577] {
+            let s = spread(len);
+            let mut seen = vec![false; len as usize];
+            for j in 0..len {
+                let i = (j * s % len) as usize;
+                assert!(!seen[i], "len {len}: {i} twice");
+                seen[i] = true;
+            }
+            if len >= 1000 {
+                let top = (0..len / 2).filter(|j| j * s % len >= len / 2).count() as u64;
+                let d = top.abs_diff(len / 4);
+                assert!(
+                    d * 50 < len,
+                    "len {len}: {top} of the first half in the top half"
+                );
+            }
+        }
+    }
+}
