@@ -194,6 +194,9 @@ fn four_shards_merged_equal_the_unsharded_sweep() {
         assert!(shards[1].configs[0].acc.lobe_cs16.count < whole.configs[0].acc.lobe_cs16.count);
         let merged = sweep::merge(&shards).unwrap();
         assert_eq!(merged, whole);
+        for (m, w) in merged.configs.iter().zip(&whole.configs) {
+            assert_eq!(m.exact_checked, w.exact_checked, "{}", m.config.name);
+        }
         let a = serde_json::to_string(&glint::report::build(&merged, false).unwrap()).unwrap();
         let b = serde_json::to_string(&glint::report::build(&whole, false).unwrap()).unwrap();
         assert_eq!(a, b);
@@ -263,6 +266,13 @@ fn shards_of_skipped_codes_leave_their_maxima_open_for_the_merge() {
         assert!(shards.iter().all(|s| !s.configs[0].paths.reran_unskipped));
         let merged = sweep::merge(&shards).unwrap();
         assert_eq!(merged, whole, "{name}");
+        // the merge settled the open maxima (`==` on a run ignores exact_checked)
+        let (m, w) = (
+            &merged.configs[0].exact_checked,
+            &whole.configs[0].exact_checked,
+        );
+        assert_eq!(m, w, "{name}");
+        assert!(m.max_argmax && m.uncertain == [0.0; 4], "{name}: {m:?}");
     }
 }
 

@@ -142,7 +142,8 @@ pub struct RowSums {
     pub albedo: u128,
     /// Per error: the groups of [`HOT`] samples (bit `i / HOT` for sample `i`; the last bit
     /// stands for every group from it on) where some |error| is not below the threshold
-    /// given to [`row_sums_hot`] (NaN counts as not below); 0 without a threshold.
+    /// given to [`row_sums_hot`] (NaN counts as not below); without a threshold (+∞) only
+    /// the groups holding a NaN error.
     pub hot: [u128; 4],
 }
 

@@ -1,9 +1,10 @@
 //! The wide path: any width up to 48 fraction bits (1.0 = 2^48 and its square do not fit
 //! `u64`). The lobe chain runs on 64-bit lanes with exact squares from two 52-bit
 //! multiply-adds on AVX-512 IFMA ([`ifma`]) or from 32-bit limbs elsewhere ([`VecConsts`],
-//! vectorized like the narrow path); truncated or widening squarers and the
-//! stages after the lobe (N·L, coefficient) run on scalar `u128`, with the stages fixed per
-//! call (no per-sample config branch).
+//! vectorized like the narrow path); truncated or widening squarers run on scalar `u128`,
+//! with the stages fixed per call (no per-sample config branch). The stages after a vector
+//! lobe (N·L, coefficient) run on u64 limb pairs ([`MulRq`], AVX-512 intrinsics in
+//! [`avx512`]) where they fit them ([`PostConsts`]), else on scalar `u128` too.
 
 use super::narrow::{Rq, RM_ADD, RM_TRUNC};
 use crate::datapath::{stage, Pipeline, Requant, N_MAX, N_MIN};

@@ -248,7 +248,8 @@ impl Ctx {
     /// evaluated code, for the monotonicity pair (and that code is checked to be unlit).
     ///
     /// A chunk whose codes are all skipped at every n of its group evaluates nothing: that
-    /// every skipped code is unlit is checked once per n by [`Ctx::cut_is_unlit`].
+    /// every skipped code is unlit is checked once per n by [`Ctx::cut_is_unlit`], which a
+    /// caller of `block` must run (`run_range` does).
     pub(super) fn block<O: Buf>(
         &self,
         part: &mut Part,
@@ -470,7 +471,11 @@ mod tests {
                 ctx.block::<u32>(&mut part, &mut Scratch::default(), lo, hi, n_lo, n_hi);
                 part
             })
-            .fold(Part::default(), Part::merge)
+            .fold(Part::default(), |a, b| {
+                let mut m = a.merge(b);
+                m.skip.bad |= !ctx.cut_is_unlit();
+                m
+            })
     }
 
     /// The known-zero codes (not evaluated) give the statistics of evaluating them, bit for
@@ -507,6 +512,20 @@ mod tests {
                     run(&ctx).skip.bad,
                     "{name}: n {n}, {past} past the first lit"
                 );
+            }
+            // a skip cutoff planted into the lit codes: caught by `cut_is_unlit` (the chunks
+            // skipped at every n of their group check nothing themselves)
+            let cut = ctx.cut.clone();
+            for (n, past) in [(16u16, 1u64), (100, 1), (150, 7)] {
+                let i = (n - N_MIN) as usize;
+                (ctx.cut, ctx.zero) = (cut.clone(), zero.clone());
+                ctx.cut[i] = p.first_lit(n) + past;
+                ctx.zero[i] = ctx.zero[i].max(ctx.cut[i]);
+                assert!(
+                    !ctx.cut_is_unlit(),
+                    "{name}: n {n}, cut {past} past the first lit"
+                );
+                assert!(run(&ctx).skip.bad, "{name}: n {n}");
             }
         }
     }

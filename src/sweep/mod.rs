@@ -61,7 +61,12 @@
 //! adds (count, exact, faithful; 0 to the sums, pairs without decrease, no energy), which the
 //! sweep adds in bulk. Only the maximum could differ, so [`run_config`] checks that every
 //! measured maximum lies above what a skipped sample can reach and otherwise reruns without
-//! skipping ([`ConfigRun::paths`] says whether it did). Chunk boundaries are unchanged.
+//! skipping ([`ConfigRun::paths`] says whether it did). A shard does not rerun: it leaves such
+//! a maximum open (uncertain, bounded by what a skipped sample can reach, see
+//! [`ExactChecked`]) and the merge settles it when the merged maximum lies above that bound,
+//! which is then bit-identical to the unsharded run. (When it does not, the sweep's maximum
+//! is at most 2^−30 LSB, or 0 for cs_16, and the merge reports it as not exact-checked where
+//! the unsharded run would have rerun.) Chunk boundaries are unchanged.
 //!
 //! # Files
 //!
@@ -112,8 +117,8 @@ pub type Progress<'a> = &'a (dyn Fn(u64) + Sync);
 #[doc(hidden)]
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum SkipPlan {
-    /// Skip as planned; rerun without skipping when a maximum could hide among the skipped
-    /// codes.
+    /// Skip as planned; when a maximum could hide among the skipped codes, rerun without
+    /// skipping (the whole sweep) or leave that maximum open for the merge (a shard).
     #[default]
     Planned,
     /// Never skip.
@@ -174,6 +179,8 @@ impl Ctx {
             .map(|(part, _)| part)
             .reduce(Part::default, Part::merge);
         part.acc.chunks = ChunkSet::from_range(range.start as u32..range.end as u32);
+        // the all-skipped chunks check nothing themselves (`Ctx::block`)
+        part.skip.bad |= !self.cut_is_unlit();
         part
     }
 }
@@ -268,7 +275,6 @@ pub fn run_config_with(
                 .then(|| crate::exact::tie_counts(&p, spec.n_lo, spec.n_hi))
         },
     );
-    part.skip.bad |= !ctx.cut_is_unlit();
     // A part of the sweep (a shard) whose maximum might be among its skipped samples leaves
     // that maximum open instead of redoing its range without skipping (its shard of a 32-bit
     // sweep may be nothing but skipped codes): the statistic is marked uncertain, bounded by

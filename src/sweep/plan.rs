@@ -125,8 +125,8 @@ pub(super) fn skip_is_exact(acc: &Acc, skip: Skip) -> bool {
 impl Acc {
     /// Per statistic ([`crate::exact::Stat::ALL`]'s order), when its measured maximum does not
     /// exceed what a skipped sample can reach (see [`skip_is_exact`]): a bound of the skipped
-    /// samples' exact |error| that is above every one of them (the least positive f64 for
-    /// cs_16, whose skipped errors are exactly 0, and [`SKIP_TOL`] for cos^n); else 0.
+    /// samples' exact |error| that is above every one of them (the least positive normal f64
+    /// for cs_16, whose skipped errors are exactly 0, and [`SKIP_TOL`] for cos^n); else 0.
     pub(super) fn skipped_bounds(&self) -> [f64; 4] {
         let open = |m: f64, tol: f64| {
             if m > tol {
@@ -194,7 +194,8 @@ impl Ctx {
     ///
     /// Such a sample adds to every statistic what an error of 0 adds, except possibly to the
     /// maximum; [`super::run_config`] checks that the measured maxima exceed what a skipped sample
-    /// can reach (and reruns without skipping otherwise), so the result is bit-identical.
+    /// can reach (and otherwise reruns without skipping, or in a shard leaves the maximum open
+    /// for the merge), so the result is bit-identical.
     fn with_skip_plan(mut self) -> Ctx {
         if self.mode != Mode::Exhaustive {
             return self;
