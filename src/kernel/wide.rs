@@ -462,6 +462,27 @@ impl PostConsts {
             saturate,
         })
     }
+
+    /// The output of one sample from its lobe (`nl` and `n` as the stages need them).
+    #[inline(always)]
+    fn out1<const NL: bool, const COEF: bool>(&self, lobe: u64, nl: u64, n: u16) -> u64 {
+        let mut s = lobe;
+        if NL {
+            // N·L ≤ 1.0: the product's high part is 0
+            s = self.nl.unwrap_or_default().apply(s, nl).1;
+        }
+        if COEF {
+            let c = self.table[(n - N_MIN) as usize];
+            let (hi, lo) = self.coef.unwrap_or_default().apply(s, c);
+            // saturate: min(y, sat) on the pair; wrap: the low bits of y
+            s = if self.saturate && hi != 0 {
+                self.sat
+            } else {
+                lo.min(self.sat)
+            } & self.wrap;
+        }
+        s
+    }
 }
 
 /// The output of every sample whose lobe is already in `io.lobe` (the vector wide lobe ran
@@ -474,24 +495,8 @@ pub(crate) fn post_loop<const NL: bool, const COEF: bool>(k: &PostConsts, io: su
     let len = out.len();
     let (lobe, n) = (&lobe[..len], &n[..len]);
     let nlv = if NL { &nl[..len] } else { &[][..] };
-    let (nlr, crq) = (k.nl.unwrap_or_default(), k.coef.unwrap_or_default());
-    let (table, sat, wrap, saturate) = (&k.table[..], k.sat, k.wrap, k.saturate);
     for i in 0..len {
-        let mut s = lobe[i];
-        if NL {
-            // N·L ≤ 1.0: the product's high part is 0
-            s = nlr.apply(s, nlv[i]).1;
-        }
-        if COEF {
-            let (hi, lo) = crq.apply(s, table[(n[i] - N_MIN) as usize]);
-            // saturate: min(y, sat) on the pair; wrap: the low bits of y
-            s = if saturate && hi != 0 {
-                sat
-            } else {
-                lo.min(sat)
-            } & wrap;
-        }
-        out[i] = s;
+        out[i] = k.out1::<NL, COEF>(lobe[i], if NL { nlv[i] } else { 0 }, n[i]);
     }
 }
 
@@ -634,19 +639,7 @@ pub(crate) mod avx512 {
             }
         }
         for i in full..len {
-            let mut s = lobe[i];
-            if NL {
-                s = nlr.apply(s, nlv[i]).1;
-            }
-            if COEF {
-                let (hi, lo) = crq.apply(s, k.table[(n[i] - N_MIN) as usize]);
-                s = if k.saturate && hi != 0 {
-                    k.sat
-                } else {
-                    lo.min(k.sat)
-                } & k.wrap;
-            }
-            out[i] = s;
+            out[i] = k.out1::<NL, COEF>(lobe[i], if NL { nlv[i] } else { 0 }, n[i]);
         }
     }
 }
