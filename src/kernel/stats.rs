@@ -141,9 +141,9 @@ pub struct RowSums {
     /// Σ out · hw over the measured samples.
     pub albedo: u128,
     /// Per error: the groups of [`HOT`] samples (bit `i / HOT` for sample `i`; the last bit
-    /// stands for every group from it on) where some |error| is not below the threshold
-    /// given to [`row_sums_hot`] (NaN counts as not below); without a threshold (+∞) only
-    /// the groups holding a NaN error.
+    /// stands for every group from it on) marked by [`row_sums_hot`]: every group holding an
+    /// |error| not below its threshold (NaN counts as not below) and the other groups of that
+    /// group's 256-sample reduction block; without a threshold (+∞) only those of NaN errors.
     pub hot: [u128; 4],
 }
 
@@ -367,21 +367,23 @@ pub fn row_sums_zero<O: Sample>(k: &super::Kernel, r: &Row<O>, zero: usize, res:
 
 /// [`row_sums_zero`] that also marks in [`RowSums::hot`], per error, the groups of [`HOT`]
 /// samples holding an |error| not below `above` (so that a caller looking for the samples
-/// above a threshold scans only those groups).
+/// above a threshold scans only those groups). The marks are made a reduction block (256
+/// samples from the row's first measured one) at a time: every group holding such an error is
+/// marked, and so are the other groups of its block.
 ///
 /// ```
 /// use glint::{datapath::{Config, Pipeline}, kernel::{stats::{row_sums_hot, Row, RowSums}, Kernel}};
 /// let k = Kernel::new(&Pipeline::new(&Config::preset("q8").unwrap()).unwrap());
-/// // 200 samples with lobe and output 0; cos^n is 0 except at sample 150
-/// let (lobe, out, d, hw) = ([0u32; 200], [0u32; 200], [1.0; 200], [1u32; 200]);
-/// let mut cpow = [0.0f64; 200];
-/// cpow[150] = 0.5;
+/// // 1000 samples with lobe and output 0; cos^n is 0 except at sample 700
+/// let (lobe, out, d, hw) = (vec![0u32; 1000], vec![0u32; 1000], vec![1.0; 1000], vec![1u32; 1000]);
+/// let mut cpow = vec![0.0f64; 1000];
+/// cpow[700] = 0.5;
 /// let r = Row { lobe: &lobe, out: &out, first: 0, d: &d, cpow: &cpow, hw_lo: &hw,
-///     hw_hi: &[0; 200], a: 1.0, c: 1.0, lobe_scale: 256.0, out_scale: 256.0 };
+///     hw_hi: &vec![0; 1000], a: 1.0, c: 1.0, lobe_scale: 256.0, out_scale: 256.0 };
 /// let mut rs = RowSums::default();
 /// row_sums_hot(&k, &r, 0, [1.0, 100.0, f64::INFINITY, 200.0], &mut rs);
-/// // the lobe's error vs cos^n there is −128 LSB: group 150 / 64 = 2
-/// assert_eq!(rs.hot, [0, 1 << 2, 0, 0]);
+/// // the lobe's error vs cos^n there is −128 LSB: its block, samples 512..768, is groups 8..=11
+/// assert_eq!(rs.hot, [0, 0xF00, 0, 0]);
 /// ```
 pub fn row_sums_hot<O: Sample>(
     k: &super::Kernel,
