@@ -403,26 +403,6 @@ pub fn row_sums_hot<O: Sample>(
     );
 }
 
-struct MulJob<'a> {
-    c: &'a mut [f64],
-    x: &'a [f64],
-}
-
-impl Job for MulJob<'_> {
-    #[inline(always)]
-    fn run(self) {
-        for (c, &x) in self.c.iter_mut().zip(self.x) {
-            *c *= x;
-        }
-    }
-}
-
-/// `c[i] = c[i] · x[i]` over the common length, each product rounded once (the scalar loop's
-/// values), compiled for the kernel's ISA (the sweep's cos^n steps).
-pub(crate) fn mul_assign(k: &super::Kernel, c: &mut [f64], x: &[f64]) {
-    dispatch(k.isa(), MulJob { c, x });
-}
-
 pub(super) struct EnergyJob<'a, 'b, O> {
     pub(super) out: &'a [O],
     pub(super) hw_lo: &'a [u32],

@@ -307,7 +307,7 @@ impl Ctx {
             // every pair (x − 1, x) of start..hi; the skipped ones are (0, 0)
             part.acc.pairs += hi - start - 1;
             if let Some(&f) = from.get(i + 1) {
-                b.cos.step_from_on(f, &self.k);
+                b.cos.step_from(f);
             }
         }
     }

@@ -83,12 +83,6 @@ impl CosPow {
         self.step_from(0);
     }
 
-    /// [`CosPow::step_from`] compiled for `k`'s ISA (the same values).
-    pub(super) fn step_from_on(&mut self, i: usize, k: &crate::kernel::Kernel) {
-        let i = i.min(self.c.len());
-        crate::kernel::stats::mul_assign(k, &mut self.c[i..], &self.x[i..]);
-    }
-
     /// Advance to the next n the cosines from index `i` on (the values before it are not
     /// used again: they are left as they were).
     pub fn step_from(&mut self, i: usize) {
