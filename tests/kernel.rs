@@ -7,7 +7,7 @@
 use glint::datapath::{CoefSource, Config, Pipeline};
 use glint::format::{Overflow, Round};
 use glint::kernel::stats::{
-    row_sums_hot, ErrRow, Row, RowSums, Sample, EXACT_BELOW, HOT, WIDE_BELOW,
+    row_sums_hot, sums_exact_below, ErrRow, Row, RowSums, Sample, EXACT_BELOW, HOT, WIDE_BELOW,
 };
 use glint::kernel::{Isa, Kernel};
 use glint::reference::{self, Model};
@@ -495,11 +495,12 @@ impl<O> RowData<O> {
 }
 
 /// `Kernel::row_sums` of `rows` on every ISA against [`row_model`]: every field equal, the
-/// sums only where the row's |errors| stay below `WIDE_BELOW` (beyond it they are documented
-/// as inexact and the sweep redoes them). Returns how many statistics took the wide sums and
-/// how many were beyond `WIDE_BELOW`, to show that the rows exercise both.
-fn check_rows<O: Sample + Into<u64>>(p: &Pipeline, rows: &[RowData<O>]) -> (u64, u64) {
-    let (mut wide, mut beyond) = (0, 0);
+/// sums only where the row's |errors| stay below `sums_exact_below` (beyond it they are
+/// documented as inexact and the sweep redoes them). Returns how many statistics took the
+/// wide sums, how many were beyond the ISA's limit, and how many lay between `WIDE_BELOW` and
+/// a larger limit (AVX-512's wider sums), to show that the rows exercise all three.
+fn check_rows<O: Sample + Into<u64>>(p: &Pipeline, rows: &[RowData<O>]) -> (u64, u64, u64) {
+    let (mut wide, mut beyond, mut wider) = (0, 0, 0);
     for (isa, k) in kernels(p, "row_sums and energy_sum vs their scalar definitions") {
         for (j, d) in rows.iter().enumerate() {
             let row = d.row();
@@ -518,9 +519,10 @@ fn check_rows<O: Sample + Into<u64>>(p: &Pipeline, rows: &[RowData<O>]) -> (u64,
                 "{what}"
             );
             for (s, (g, w)) in got.err.iter().zip(&want.err).enumerate() {
-                if w.max_abs() < WIDE_BELOW {
+                if w.max_abs() < sums_exact_below(isa) {
                     assert_eq!(g, w, "{what} statistic {s}");
                     wide += (w.wide_blocks > 0) as u64;
+                    wider += (w.max_abs() >= WIDE_BELOW) as u64;
                 } else {
                     let strip = |e: &ErrRow| ErrRow {
                         sum: 0,
@@ -568,7 +570,7 @@ fn check_rows<O: Sample + Into<u64>>(p: &Pipeline, rows: &[RowData<O>]) -> (u64,
             assert_eq!(energy, want, "{what}: energy_sum");
         }
     }
-    (wide, beyond)
+    (wide, beyond, wider)
 }
 
 /// `row_sums` and `energy_sum` per ISA, u32 and u64 samples, rows of every length class
@@ -588,8 +590,92 @@ fn row_sums_and_energy_sum_match_their_scalar_definitions_on_every_isa() {
         rows32.push(RowData::<u32>::new(&mut r, len, 32, scales, near));
         rows64.push(RowData::<u64>::new(&mut r, len, 48, scales, near));
     }
-    let (w32, b32) = check_rows(&p, &rows32);
-    let (w64, b64) = check_rows(&p, &rows64);
-    eprintln!("wide statistics {w32} + {w64}, beyond the wide range {b32} + {b64}");
+    let (w32, b32, v32) = check_rows(&p, &rows32);
+    let (w64, b64, v64) = check_rows(&p, &rows64);
+    eprintln!(
+        "wide statistics {w32} + {w64}, beyond the ISA's range {b32} + {b64}, \
+         on the wider sums {v32} + {v64}"
+    );
     assert!(w32 > 0 && w64 > 0 && b32 > 0 && b64 > 0);
+    let avx512 = kernels(&p, "row_sums on the wider sums")
+        .iter()
+        .any(|(isa, _)| sums_exact_below(*isa) > WIDE_BELOW);
+    assert!(!avx512 || (v32 > 0 && v64 > 0), "no row on the wider sums");
+}
+
+/// Rows of known-zero samples (lobe = output = 0, f64 cs_16 = +0) whose cos^n errors stay at
+/// one magnitude per 256-sample block, from 2^−34 to 2^12 LSB, so that every block takes one
+/// of the sums' paths (none, Σ e only, narrow, and, at large scales, wide): on every ISA the
+/// known-zero reduction (`row_sums_hot` with `zero` = the row length) and the full one
+/// (`zero` = 0) both equal [`row_model`], and the rows hit each path.
+#[test]
+fn known_zero_rows_match_their_scalar_definition_on_every_isa() {
+    let p = Pipeline::new(&Config::preset("q16").unwrap()).unwrap();
+    let mut r = Rng(29);
+    let mut rows = vec![];
+    for i in 0..24 {
+        let len = [255usize, 256, 1000, 2049][i % 4];
+        let n = 16 + r.below(1009) as u32;
+        let (ls, os) = ([20.0, 32.0, 12.0][i % 3], [20.0, 36.0, 30.0][i / 3 % 3]);
+        let (ls, os): (f64, f64) = (f64::exp2(ls), f64::exp2(os));
+        let c = 0.5 + r.below(200_000) as f64 / 1000.0;
+        // d ≥ 16/n: 1 − a·d ≤ 0, so cs_16 is +0
+        let x: Vec<f64> = (0..len)
+            .map(|_| 1.0 - 16.0 / n as f64 - r.below(1 << 20) as f64 / (1u64 << 24) as f64)
+            .collect();
+        let mut cpow = vec![0.0; len];
+        for blk in cpow.chunks_mut(256) {
+            // |error| of the lobe about 2^k LSB
+            let k = r.below(47) as f64 - 34.0;
+            for v in blk {
+                *v = f64::exp2(k) / ls * (1.0 + r.below(1 << 20) as f64 / (1u64 << 20) as f64);
+            }
+        }
+        rows.push(RowData::<u32> {
+            d: x.iter().map(|&x| 1.0 - x).collect(),
+            hw_lo: (0..len).map(|_| r.below(1 << 32) as u32).collect(),
+            hw_hi: (0..len).map(|_| r.below(1 << 16) as u32).collect(),
+            first: [0, 1, len / 3][i % 3],
+            lobe: vec![0; len],
+            out: vec![0; len],
+            x,
+            cpow,
+            n,
+            c,
+            lobe_scale: ls,
+            out_scale: os,
+        });
+    }
+    let mut seen = [false; 4];
+    for (isa, k) in kernels(&p, "known-zero row sums vs their scalar definition") {
+        for (j, d) in rows.iter().enumerate() {
+            let row = d.row();
+            let want = row_model(&row, &d.x, d.n);
+            for zero in [0, d.x.len()] {
+                let mut got = RowSums::default();
+                row_sums_hot(&k, &row, zero, [f64::INFINITY; 4], &mut got);
+                for (s, (g, w)) in got.err.iter().zip(&want.err).enumerate() {
+                    // beyond WIDE_BELOW the sums are documented as inexact
+                    let keep = |e: &ErrRow| match w.max_abs() < sums_exact_below(isa) {
+                        true => *e,
+                        false => ErrRow {
+                            sum: 0,
+                            sumsq: 0,
+                            ..*e
+                        },
+                    };
+                    let what = format!("isa {} row {j} zero {zero} statistic {s}", isa.name());
+                    assert_eq!(keep(g), keep(w), "{what}");
+                }
+            }
+            for e in &want.err {
+                let m = e.max_abs();
+                seen[0] |= m < 1.0 / (1u64 << 24) as f64;
+                seen[1] |= m > 0.0 && e.sumsq == 0 && e.sum != 0;
+                seen[2] |= e.sumsq != 0 && e.wide_blocks == 0;
+                seen[3] |= e.wide_blocks > 0 && m < WIDE_BELOW;
+            }
+        }
+    }
+    assert_eq!(seen, [true; 4], "paths hit: none, Σ e only, narrow, wide");
 }

@@ -27,9 +27,34 @@ pub const EXACT_BELOW: f64 = (1u64 << 17) as f64;
 /// `lo = t − hi·2^32` (|lo| < 2^32, same sign as t), both exact in f64 (power-of-two scaling
 /// of an integer ≥ 1 or 0; a correctly rounded difference whose exact value, an integer below
 /// 2^32, is representable), then converts each part by the 2^52 offset. The scalar
-/// definition's `as i64` does not saturate there (|t| < 2^63). Callers redo a statistic of a
-/// row whose [`ErrRow::max_abs`] reaches it (or is NaN) with the exact scalar definition.
+/// definition's `as i64` does not saturate there (|t| < 2^63). The limit of the ISAs without
+/// packed f64 → i64 conversions (see [`sums_exact_below`]).
 pub const WIDE_BELOW: f64 = (1u64 << 33) as f64;
+/// With the packed f64 → i64 conversions of AVX-512 DQ the sums stay exact up to this many
+/// LSBs (2^39, see [`wider_sums`]); [`sums_exact_below`] gives the limit of an ISA.
+pub const WIDE_CVT_BELOW: f64 = (1u64 << 39) as f64;
+
+/// The row's sums are exact on `isa` while every |error| is below this: [`WIDE_CVT_BELOW`]
+/// on AVX-512, else [`WIDE_BELOW`]. Callers redo a statistic of a row whose
+/// [`ErrRow::max_abs`] reaches it (or is NaN) with the exact scalar definition.
+///
+/// ```
+/// use glint::kernel::{stats::{sums_exact_below, WIDE_BELOW}, Isa};
+/// assert_eq!(sums_exact_below(Isa::Scalar), WIDE_BELOW);
+/// ```
+pub fn sums_exact_below(isa: Isa) -> f64 {
+    if has_cvt(isa) {
+        WIDE_CVT_BELOW
+    } else {
+        WIDE_BELOW
+    }
+}
+
+/// Whether `isa` runs the row reductions with direct f64 → i64 conversions (AVX-512 DQ).
+fn has_cvt(isa: Isa) -> bool {
+    matches!(isa, Isa::Avx512 | Isa::Avx512Ifma)
+}
+
 /// 2^32 and 2^−32 (exact power-of-two scalings).
 const P32: f64 = (1u64 << 32) as f64;
 const M32: f64 = 1.0 / P32;
@@ -173,9 +198,16 @@ pub(crate) fn errors<O: Sample>(r: &Row<O>, i: usize) -> [f64; 4] {
     ]
 }
 
+/// f64 bits of ½: a block whose max |e| is at most this is exact and faithful throughout.
+const HALF_BITS: u64 = 0x3FE0_0000_0000_0000;
+/// Below 2^−24 LSB every `trunc(e·2^24)` and `trunc(e²·2^16)` is 0.
+const NO_SUM_BELOW: f64 = 1.0 / (1u64 << 24) as f64;
+/// Below 2^−9 LSB every `trunc(e²·2^16)` is 0 (`e·e` rounds to at most 2^−18).
+const NO_SQ_BELOW: f64 = 1.0 / (1u64 << 9) as f64;
+
+/// The counts and the maximum of one block in one pass, then its sums ([`sums`]).
 #[inline(always)]
-fn reduce(acc: &mut ErrRow, e: &[f64], start: usize) -> u64 {
-    // the counts and the maximum first: the maximum picks the sums' path
+fn reduce<const CVT: bool>(acc: &mut ErrRow, e: &[f64], start: usize) -> u64 {
     let (mut ex, mut fa, mut mx) = (0u64, 0u64, 0u64);
     for &e in e {
         let a = e.abs();
@@ -183,27 +215,148 @@ fn reduce(acc: &mut ErrRow, e: &[f64], start: usize) -> u64 {
         fa += (a < 1.0) as u64;
         mx = mx.max(a.to_bits());
     }
-    let m = e.len() as u64;
     acc.exact += ex;
     acc.faithful += fa;
+    raise(acc, mx, start);
+    sums::<CVT>(acc, e, mx);
+    mx
+}
+
+/// [`reduce`] for blocks that are mostly far below one LSB (the known-zero samples' cos^n
+/// errors): the maximum first, the counts only when it exceeds ½.
+#[inline(always)]
+fn reduce_small<const CVT: bool>(acc: &mut ErrRow, e: &[f64], start: usize) -> u64 {
+    let mut mx = 0u64;
+    for &e in e {
+        mx = mx.max(e.abs().to_bits());
+    }
+    if mx <= HALF_BITS {
+        acc.exact += e.len() as u64;
+        acc.faithful += e.len() as u64;
+    } else {
+        let (mut ex, mut fa) = (0u64, 0u64);
+        for &e in e {
+            let a = e.abs();
+            ex += (a <= 0.5) as u64;
+            fa += (a < 1.0) as u64;
+        }
+        acc.exact += ex;
+        acc.faithful += fa;
+    }
+    raise(acc, mx, start);
+    sums::<CVT>(acc, e, mx);
+    mx
+}
+
+#[inline(always)]
+fn raise(acc: &mut ErrRow, mx: u64, start: usize) {
     if mx > acc.max_bits {
         acc.max_bits = mx;
         acc.max_from = start;
     }
-    if mx < EXACT_BELOW.to_bits() {
-        let (mut sb, mut qb) = (0u64, 0u64);
-        for &e in e {
-            // integer-valued f64s to integers by an offset (vectorizes, unlike `as`)
-            sb = sb.wrapping_add(((e * SUM_SCALE).trunc() + M51).to_bits());
-            qb = qb.wrapping_add(((e * e * SQ_SCALE).trunc() + M52).to_bits());
+}
+
+/// `trunc(v)` of a finite f64 with |v| < 2^63 as i64 (one `vcvttpd2qq` per vector on
+/// AVX-512 DQ).
+#[inline(always)]
+fn cvt(v: f64) -> i64 {
+    debug_assert!(v.abs() < 9.2e18);
+    // SAFETY: callers pass finite values with |v| < 2^63 (each states its bound)
+    unsafe { v.to_int_unchecked::<i64>() }
+}
+
+/// The fixed-point sums of one block whose max |e| has the f64 bits `mx`, by the cheapest
+/// exact path: none below [`NO_SUM_BELOW`], Σ `trunc(e·2^24)` alone below [`NO_SQ_BELOW`],
+/// the narrow path below [`EXACT_BELOW`], else the wide one (exact while
+/// `mx < WIDE_BELOW`; the caller checks the row's maximum). With `CVT` (AVX-512 DQ) the
+/// truncations convert directly to i64; without it (no packed conversion on AVX2) by the
+/// 2^52 offset, which vectorizes there.
+#[inline(always)]
+fn sums<const CVT: bool>(acc: &mut ErrRow, e: &[f64], mx: u64) {
+    let m = e.len() as u64;
+    if mx < NO_SUM_BELOW.to_bits() {
+        // every |e·2^24| < 1
+    } else if mx < NO_SQ_BELOW.to_bits() {
+        if CVT {
+            let mut sb = 0i64;
+            for &e in e {
+                // |e·2^24| < 2^15
+                sb = sb.wrapping_add(cvt(e * SUM_SCALE));
+            }
+            acc.sum += sb as i128;
+        } else {
+            let mut sb = 0u64;
+            for &e in e {
+                sb = sb.wrapping_add(((e * SUM_SCALE).trunc() + M51).to_bits());
+            }
+            acc.sum += sb.wrapping_sub(m.wrapping_mul(M51.to_bits())) as i64 as i128;
         }
-        acc.sum += sb.wrapping_sub(m.wrapping_mul(M51.to_bits())) as i64 as i128;
-        acc.sumsq += qb.wrapping_sub(m.wrapping_mul(M52.to_bits())) as u128;
+    } else if mx < EXACT_BELOW.to_bits() {
+        if CVT {
+            let (mut sb, mut qb) = (0i64, 0i64);
+            for &e in e {
+                // |e·2^24| < 2^41, e²·2^16 < 2^50
+                sb = sb.wrapping_add(cvt(e * SUM_SCALE));
+                qb = qb.wrapping_add(cvt(e * e * SQ_SCALE));
+            }
+            acc.sum += sb as i128;
+            acc.sumsq += qb as u128;
+        } else {
+            let (mut sb, mut qb) = (0u64, 0u64);
+            for &e in e {
+                // integer-valued f64s to integers by an offset (vectorizes, unlike `as`)
+                sb = sb.wrapping_add(((e * SUM_SCALE).trunc() + M51).to_bits());
+                qb = qb.wrapping_add(((e * e * SQ_SCALE).trunc() + M52).to_bits());
+            }
+            acc.sum += sb.wrapping_sub(m.wrapping_mul(M51.to_bits())) as i64 as i128;
+            acc.sumsq += qb.wrapping_sub(m.wrapping_mul(M52.to_bits())) as u128;
+        }
+    } else if CVT && mx < WIDE_BELOW.to_bits() {
+        // |trunc(e·2^24)| < 2^57: 64 of them sum below 2^63
+        for part in e.chunks(64) {
+            let mut sb = 0i64;
+            for &e in part {
+                sb = sb.wrapping_add(cvt(e * SUM_SCALE));
+            }
+            acc.sum += sb as i128;
+        }
+        wide_sumsq(acc, e);
+        acc.wide_blocks += 1;
+    } else if CVT && mx < WIDE_CVT_BELOW.to_bits() {
+        wider_sums(acc, e);
+        acc.wide_blocks += 1;
     } else {
-        // exact while mx < WIDE_BELOW (the caller checks the row's maximum)
-        reduce_wide(acc, e);
+        // exact while mx < WIDE_BELOW
+        wide_sum(acc, e);
+        wide_sumsq(acc, e);
+        acc.wide_blocks += 1;
     }
-    mx
+}
+
+/// Both sums of one block whose |e| are below [`WIDE_CVT_BELOW`] (2^39 LSB), with the direct
+/// conversions: `t = trunc(e·2^24)` (|t| < 2^63) converts at once and splits into its high
+/// (arithmetic shift) and low 32 bits; `q = trunc(e²·2^16)` (q < 2^94) splits in f64 into
+/// `qhi = trunc(q·2^−32)` (< 2^62) and `qlo = q − qhi·2^32` (exact: an integer below 2^32),
+/// and `qhi` again into 32-bit halves after its conversion. No part sum of a block (256
+/// samples) can overflow.
+#[inline(always)]
+fn wider_sums(acc: &mut ErrRow, e: &[f64]) {
+    let (mut sh, mut sl) = (0i64, 0u64);
+    let (mut q2, mut q1, mut q0) = (0u64, 0u64, 0u64);
+    for &e in e {
+        let t = cvt(e * SUM_SCALE);
+        sh = sh.wrapping_add(t >> 32);
+        sl = sl.wrapping_add(t as u64 & 0xFFFF_FFFF);
+        let q = (e * e * SQ_SCALE).trunc();
+        let qhi = (q * M32).trunc();
+        let qlo = q - qhi * P32;
+        let h = cvt(qhi) as u64;
+        q2 = q2.wrapping_add(h >> 32);
+        q1 = q1.wrapping_add(h & 0xFFFF_FFFF);
+        q0 = q0.wrapping_add(cvt(qlo) as u64);
+    }
+    acc.sum += ((sh as i128) << 32) + sl as i128;
+    acc.sumsq += ((q2 as u128) << 64) + ((q1 as u128) << 32) + q0 as u128;
 }
 
 /// Mark the samples `start..start + m` in `hot` when their max |error| `mx` (f64 bits) is not
@@ -219,18 +372,29 @@ fn mark(hot: &mut u128, mx: u64, above: f64, start: usize, m: usize) {
     }
 }
 
-/// The sums of one block on the wide path: each integer split into `hi·2^32 + lo`, both parts
-/// converted exactly (see [`WIDE_BELOW`]); a block's part sums cannot overflow
+/// Σ `trunc(e·2^24)` of one block on the wide path: each integer split into `hi·2^32 + lo`,
+/// both parts converted exactly (see [`WIDE_BELOW`]); a block's part sums cannot overflow
 /// (256 · 2^50 < 2^63 for the high parts, 256 · 2^32 for the low ones).
 #[inline(always)]
-fn reduce_wide(acc: &mut ErrRow, e: &[f64]) {
-    let (mut sh, mut sl, mut qh, mut ql) = (0u64, 0u64, 0u64, 0u64);
+fn wide_sum(acc: &mut ErrRow, e: &[f64]) {
+    let (mut sh, mut sl) = (0u64, 0u64);
     for &e in e {
         let t = (e * SUM_SCALE).trunc();
         let th = (t * M32).trunc();
         let tl = t - th * P32;
         sh = sh.wrapping_add((th + M51).to_bits());
         sl = sl.wrapping_add((tl + M51).to_bits());
+    }
+    let m = e.len() as u64;
+    let s = |v: u64| v.wrapping_sub(m.wrapping_mul(M51.to_bits())) as i64 as i128;
+    acc.sum += (s(sh) << 32) + s(sl);
+}
+
+/// Σ `trunc(e²·2^16)` of one block on the wide path, split like [`wide_sum`].
+#[inline(always)]
+fn wide_sumsq(acc: &mut ErrRow, e: &[f64]) {
+    let (mut qh, mut ql) = (0u64, 0u64);
+    for &e in e {
         let q = (e * e * SQ_SCALE).trunc();
         let qhi = (q * M32).trunc();
         let qlo = q - qhi * P32;
@@ -238,13 +402,11 @@ fn reduce_wide(acc: &mut ErrRow, e: &[f64]) {
         ql = ql.wrapping_add((qlo + M52).to_bits());
     }
     let m = e.len() as u64;
-    let s = |v: u64, off: f64| v.wrapping_sub(m.wrapping_mul(off.to_bits()));
-    acc.sum += ((s(sh, M51) as i64 as i128) << 32) + s(sl, M51) as i64 as i128;
-    acc.sumsq += ((s(qh, M52) as u128) << 32) + s(ql, M52) as u128;
-    acc.wide_blocks += 1;
+    let s = |v: u64| v.wrapping_sub(m.wrapping_mul(M52.to_bits())) as u128;
+    acc.sumsq += (s(qh) << 32) + s(ql);
 }
 
-pub(super) struct RowJob<'a, 'b, O> {
+pub(super) struct RowJob<'a, 'b, O, const CVT: bool> {
     pub(super) r: &'b Row<'a, O>,
     /// See [`row_sums_zero`].
     pub(super) zero: usize,
@@ -253,7 +415,7 @@ pub(super) struct RowJob<'a, 'b, O> {
     pub(super) res: &'b mut RowSums,
 }
 
-impl<O: Sample> Job for RowJob<'_, '_, O> {
+impl<O: Sample, const CVT: bool> Job for RowJob<'_, '_, O, CVT> {
     #[inline(always)]
     fn run(self) {
         let r = self.r;
@@ -282,8 +444,8 @@ impl<O: Sample> Job for RowJob<'_, '_, O> {
                 e1[j] = 0.0 - cn * r.lobe_scale;
                 e3[j] = 0.0 - r.c * cn * r.out_scale;
             }
-            let mx1 = reduce(&mut res.err[1], &e1[..m], start);
-            let mx3 = reduce(&mut res.err[3], &e3[..m], start);
+            let mx1 = reduce_small::<CVT>(&mut res.err[1], &e1[..m], start);
+            let mx3 = reduce_small::<CVT>(&mut res.err[3], &e3[..m], start);
             mark(&mut res.hot[1], mx1, self.above[1], start, m);
             mark(&mut res.hot[3], mx3, self.above[3], start, m);
             start += m;
@@ -315,7 +477,7 @@ impl<O: Sample> Job for RowJob<'_, '_, O> {
                 .zip(&e)
                 .zip(res.hot.iter_mut().zip(&self.above))
             {
-                let mx = reduce(acc, &ek[..m], start);
+                let mx = reduce::<CVT>(acc, &ek[..m], start);
                 mark(hot, mx, above, start, m);
             }
             start += m;
@@ -333,15 +495,28 @@ impl<O: Sample> Job for RowJob<'_, '_, O> {
 }
 
 pub(super) fn run<O: Sample>(isa: Isa, r: &Row<O>, res: &mut RowSums) {
-    dispatch(
-        isa,
-        RowJob {
+    run_job(isa, r, 0, [f64::INFINITY; 4], res)
+}
+
+/// [`RowJob`] on `isa`, with the direct f64 → i64 conversions where the ISA has them packed
+/// (AVX-512 DQ).
+fn run_job<O: Sample>(isa: Isa, r: &Row<O>, zero: usize, above: [f64; 4], res: &mut RowSums) {
+    if has_cvt(isa) {
+        let job = RowJob::<O, true> {
             r,
-            zero: 0,
-            above: [f64::INFINITY; 4],
+            zero,
+            above,
             res,
-        },
-    );
+        };
+        return dispatch(isa, job);
+    }
+    let job = RowJob::<O, false> {
+        r,
+        zero,
+        above,
+        res,
+    };
+    dispatch(isa, job)
 }
 
 /// [`super::Kernel::row_sums`] of a row whose samples before index `zero` are known to have
@@ -392,15 +567,7 @@ pub fn row_sums_hot<O: Sample>(
     above: [f64; 4],
     res: &mut RowSums,
 ) {
-    dispatch(
-        k.isa(),
-        RowJob {
-            r,
-            zero,
-            above,
-            res,
-        },
-    );
+    run_job(k.isa(), r, zero, above, res)
 }
 
 pub(super) struct EnergyJob<'a, 'b, O> {

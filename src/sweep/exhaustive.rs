@@ -6,7 +6,9 @@ use super::plan::{Ctx, Part};
 use super::refs::CosPow;
 use super::stats::{ArgMax, Stats};
 use crate::datapath::{energy_weight, N_MAX, N_MIN};
-use crate::kernel::stats::{errors, row_sums_hot, ErrRow, Row, RowSums, Sample, HOT, WIDE_BELOW};
+use crate::kernel::stats::{
+    errors, row_sums_hot, sums_exact_below, ErrRow, Row, RowSums, Sample, HOT,
+};
 use crate::kernel::Kernel;
 use crate::reference::Model;
 use std::sync::atomic::Ordering::Relaxed;
@@ -342,7 +344,7 @@ impl Ctx {
     }
 
     /// Add one row's sums `rs` (its codes from `x0` on, at `n`) and the `skipped` codes below
-    /// it to `part`. A statistic whose row maximum reaches [`WIDE_BELOW`] (or is NaN) is redone
+    /// it to `part`. A statistic whose row maximum reaches [`sums_exact_below`] (or is NaN) is redone
     /// with the scalar [`Stats::add`].
     fn add_row<O: Sample>(
         &self,
@@ -383,7 +385,7 @@ impl Ctx {
             }
         }
         for (k, st) in stats.into_iter().enumerate() {
-            if rs.err[k].max_abs() < WIDE_BELOW {
+            if rs.err[k].max_abs() < sums_exact_below(self.k.isa()) {
                 paths.wide_rows += (rs.err[k].wide_blocks > 0) as u64;
                 merge_row(st, &rs.err[k], k, row, x0, n, self.nl_one);
             } else {

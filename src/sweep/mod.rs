@@ -52,12 +52,13 @@
 //! replace the running one. A block of a row whose maximum reaches
 //! [`crate::kernel::stats::EXACT_BELOW`] (2^17) LSBs is summed again on a wide exact path
 //! (each fixed-point integer split into high and low 32-bit parts); a statistic whose row
-//! maximum reaches [`crate::kernel::stats::WIDE_BELOW`] (2^33) LSBs, or is NaN, is redone
+//! maximum reaches [`crate::kernel::stats::sums_exact_below`] (2^39 LSBs on AVX-512, 2^33
+//! elsewhere), or is NaN, is redone
 //! with the scalar [`Stats::add`].
 //! The result is bit-identical to adding every sample with [`Stats::add`] (tested).
 //!
 //! Below a cutoff per n (under the first lit code, where f64 cs_16 is exactly 0 and
-//! cos^n · scale < 2^−30 LSB) the codes are not evaluated: they add exactly what an error of 0
+//! cos^n · scale < 2^−24 LSB) the codes are not evaluated: they add exactly what an error of 0
 //! adds (count, exact, faithful; 0 to the sums, pairs without decrease, no energy), which the
 //! sweep adds in bulk. Only the maximum could differ, so [`run_config`] checks that every
 //! measured maximum lies above what a skipped sample can reach and otherwise reruns without
@@ -65,7 +66,7 @@
 //! a maximum open (uncertain, bounded by what a skipped sample can reach, see
 //! [`ExactChecked`]) and the merge settles it when the merged maximum lies above that bound,
 //! which is then bit-identical to the unsharded run. (When it does not, the sweep's maximum
-//! is at most 2^−30 LSB, or 0 for cs_16, and the merge reports it as not exact-checked where
+//! is at most 2^−24 LSB, or 0 for cs_16, and the merge reports it as not exact-checked where
 //! the unsharded run would have rerun.) Chunk boundaries are unchanged.
 //!
 //! # Files

@@ -147,7 +147,7 @@ impl Acc {
 /// Every skipped sample's |error| vs cos^n (lobe and output) is below this many LSBs, so it
 /// adds exactly what an error of 0 adds to the counts and fixed-point sums
 /// (`trunc(e·2^24) = 0` needs |e| < 2^−24, `trunc(e²·2^16) = 0` needs |e| < 2^−8).
-pub(super) const SKIP_TOL: f64 = 1.0 / (1u64 << 30) as f64;
+pub(super) const SKIP_TOL: f64 = 1.0 / (1u64 << 24) as f64;
 
 impl Ctx {
     pub(super) fn new(p: &Pipeline, spec: &Spec) -> Ctx {
@@ -189,7 +189,7 @@ impl Ctx {
     ///    cs_16 errors are exactly 0;
     /// 3. `(x/2^F)^n · K ≤ SKIP_TOL / 2` with `K = max(2^F_lobe, |c(n)|·2^F_out)`: the computed
     ///    cos^n (relative error below 2.5·10⁻¹³, see [`super::CosPow`]) times either scale is below
-    ///    [`SKIP_TOL`], so both cos^n errors are in (−2^−30, 0] LSB: exact, faithful, and 0 in
+    ///    [`SKIP_TOL`], so both cos^n errors are in (−2^−24, 0] LSB: exact, faithful, and 0 in
     ///    both fixed-point sums.
     ///
     /// Such a sample adds to every statistic what an error of 0 adds, except possibly to the

@@ -108,7 +108,7 @@ pub struct RowPaths {
     /// [`crate::kernel::stats::EXACT_BELOW`] LSBs).
     pub wide_rows: u64,
     /// Rows redone with the scalar [`Stats::add`] (max |error| reaches
-    /// [`crate::kernel::stats::WIDE_BELOW`] LSBs, or is NaN).
+    /// [`crate::kernel::stats::sums_exact_below`] LSBs, or is NaN).
     pub scalar_rows: u64,
     /// Whether the run was redone without skipping (a maximum could hide among the
     /// skipped codes); the counts are the rerun's.

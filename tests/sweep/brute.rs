@@ -377,11 +377,13 @@ fn skipped_unlit_codes_match_a_brute_force_loop() {
 }
 
 /// Rows whose errors reach the narrow sums' 2^17 LSB take the wide exact path (fixed-point
-/// sums split into high and low parts), rows whose errors reach 2^33 LSB the scalar
-/// per-sample definition: against the brute-force loop, for a large coefficient with few
-/// input fraction bits (errors ≈ 2^20 LSB vs cs_16 and cos^n), 24-bit configs vs cos^n at
-/// small and large n, and a saturating 30-bit output from a 5-bit input (errors ≈ 2^37 LSB); each run's
-/// own path counts show which path its rows took.
+/// sums split into high and low parts), rows whose errors reach the ISA's limit
+/// (`sums_exact_below`: 2^39 LSB on AVX-512, else 2^33) the scalar per-sample definition:
+/// against the brute-force loop, for a large coefficient with few input fraction bits
+/// (errors ≈ 2^20 LSB vs cos^n and cs_16), 24-bit configs vs cos^n at small and large n, and
+/// saturating 30- and 34-bit outputs from a 5-bit input (errors ≈ 2^37 and 2^41 LSB: the
+/// first on AVX-512's wider sums, scalar elsewhere); each run's own path counts show which
+/// path its rows took.
 #[test]
 fn wide_and_scalar_rows_match_a_brute_force_loop() {
     let u = |w, r, m, c| Config::uniform("u", w, r, m, c);
@@ -392,6 +394,11 @@ fn wide_and_scalar_rows_match_a_brute_force_loop() {
     let mut huge = coarse(u(30, Round::HalfEven, Model::Phong, CoefSource::Paper), 5);
     let cm = huge.coef_mul.as_mut().unwrap();
     (cm.int, cm.const_int) = (1, Some(8));
+    let mut huger = coarse(u(34, Round::HalfEven, Model::Phong, CoefSource::Paper), 5);
+    let cm = huger.coef_mul.as_mut().unwrap();
+    (cm.int, cm.const_int) = (1, Some(8));
+    let isa = glint::kernel::Kernel::new(&Pipeline::new(&huge).unwrap()).isa();
+    let wider = glint::kernel::stats::sums_exact_below(isa) > 2f64.powi(37);
     let cases = [
         (big, N_MIN, N_MAX, false),
         (big_t, N_MIN, 600, false),
@@ -407,7 +414,8 @@ fn wide_and_scalar_rows_match_a_brute_force_loop() {
             300,
             false,
         ),
-        (huge, N_MIN, N_MAX, true),
+        (huge, N_MIN, N_MAX, !wider),
+        (huger, N_MIN, N_MAX, true),
     ];
     for (c, n_lo, n_hi, scalar) in &cases {
         let (n_lo, n_hi) = (*n_lo, *n_hi);
