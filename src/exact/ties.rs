@@ -18,7 +18,7 @@
 //! `d = v0 + j·2^(s−t)` are `⌊n·v0/2^s⌋ + j·c'` with c' odd, so the direction alternates
 //! with j and each n has two runs of codes with a constant step.
 
-use crate::bisect::first_true;
+use crate::bisect::{first_true, first_true_near};
 use crate::datapath::{inv_mod_pow2, Pipeline, StageKind};
 use serde::Serialize;
 use std::fmt;
@@ -99,8 +99,16 @@ fn product_class(c: u128, s: u32) -> Option<(u128, u128)> {
 }
 
 /// The codes x of the pipeline at exponent n that give stage `kind` the output `v`: an
-/// interval `(first, len)`.
-fn codes_with(p: &Pipeline, n: u16, nl: Option<u64>, kind: StageKind, v: u128) -> (u64, u64) {
+/// interval `(first, len)`. Every code below `from` gives an output below `v` (the search
+/// gallops up from it: callers visit increasing `v` and pass the end of the previous run).
+fn codes_with(
+    p: &Pipeline,
+    n: u16,
+    nl: Option<u64>,
+    kind: StageKind,
+    v: u128,
+    from: u64,
+) -> (u64, u64) {
     let one = 1u64 << p.f_in();
     let tap = |x: u64| {
         if kind == StageKind::Sq4 {
@@ -115,9 +123,12 @@ fn codes_with(p: &Pipeline, n: u16, nl: Option<u64>, kind: StageKind, v: u128) -
             .expect("the pipeline has the stage")
             .bits
     };
-    let ge = |w: u128| first_true(0, one + 1, |x| tap(x) >= w);
-    let lo = ge(v);
-    (lo, ge(v + 1) - lo)
+    let ge = |from: u64, w: u128| match from {
+        0 => first_true(0, one + 1, |x| tap(x) >= w),
+        _ => first_true_near(from, one + 1, |x| tap(x) >= w),
+    };
+    let lo = ge(from, v);
+    (lo, ge(lo, v + 1) - lo)
 }
 
 /// The two runs of `mul`'s ties at exponent n (d = 1 − x is the operand itself).
@@ -198,9 +209,10 @@ pub fn stage_ties(
     }
     for n in n_lo..=n_hi {
         let Some((v0, m, c)) = class(n) else { continue };
-        let mut v = v0;
+        let (mut v, mut from) = (v0, 0);
         while v <= limit {
-            let (x0, len) = codes_with(p, n, nl, input.kind, v);
+            let (x0, len) = codes_with(p, n, nl, input.kind, v, from);
+            from = x0 + len;
             let kept = if c == 0 { v * v } else { v * c } >> s;
             if len > 0 {
                 out.push(TieRun {

@@ -74,6 +74,9 @@ pub(super) struct Block<O> {
     n: Vec<u16>,
     lobe: Vec<O>,
     out: Vec<O>,
+    /// Every `lobe` and `out` value below this index is 0 (the lowest index [`Block::eval`]
+    /// has written since [`Block::fill`]).
+    dirty: usize,
 }
 
 impl<O: Buf> Default for Block<O> {
@@ -88,6 +91,7 @@ impl<O: Buf> Default for Block<O> {
             n: vec![],
             lobe: vec![],
             out: vec![],
+            dirty: 0,
         }
     }
 }
@@ -134,6 +138,7 @@ impl<O: Buf> Block<O> {
             v.clear();
             v.resize(len, O::default());
         }
+        self.dirty = len;
         self.n.clear();
         self.n.resize(len, 0);
     }
@@ -141,9 +146,14 @@ impl<O: Buf> Block<O> {
     /// Evaluate the codes from buffer index `r0 + q` on at `n`; the `q` before it are known
     /// to be 0 (lobe and output).
     fn eval(&mut self, k: &Kernel, n: u16, r0: usize, q: usize) {
-        self.lobe[r0..r0 + q].fill(O::default());
-        self.out[r0..r0 + q].fill(O::default());
+        // only what an earlier row wrote needs clearing
+        let clear = r0.max(self.dirty)..r0 + q;
+        if !clear.is_empty() {
+            self.lobe[clear.clone()].fill(O::default());
+            self.out[clear].fill(O::default());
+        }
         let r0 = r0 + q;
+        self.dirty = self.dirty.min(r0);
         self.n[r0..].fill(n);
         O::eval(
             k,
