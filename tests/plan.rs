@@ -223,7 +223,14 @@ fn calibration_measures_this_machine() {
         "calibration {seconds} s within the command's {wall} s"
     );
     let rate = p["rate_samples_per_s"].as_f64().unwrap();
-    assert_eq!(rate, samples as f64 / seconds);
+    let (all, est) = (
+        c["sweep_samples"].as_u64().unwrap(),
+        c["sweep_seconds"].as_f64().unwrap(),
+    );
+    assert_eq!(rate, all as f64 / est);
+    assert_eq!(all, p["total_samples"].as_u64().unwrap());
+    // chunks of the sweep's own: the estimate covers at least the time they took
+    assert!(samples <= all && est >= seconds, "{c}");
     eprintln!("plan: calibration {samples} samples in {seconds:.3} s, glint plan {wall:.2} s");
 }
 

@@ -5,9 +5,9 @@
 
 use crate::datapath::Config;
 use crate::error::{Error, Result};
-use crate::sweep::{self, ConfigRun, Mode, Shard, Spec};
+use crate::sweep::{self, Mode, Shard, Spec};
 use serde::Serialize;
-use std::time::{Duration, Instant};
+use std::time::Duration;
 
 /// A batch engine that `glint plan` writes for.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
@@ -52,61 +52,59 @@ pub fn total_samples(cfgs: &[Config], spec: &Spec) -> u64 {
         .fold(0, u64::saturating_add)
 }
 
-/// A measured throughput.
+/// A measured throughput: chunks of every config timed on all cores ([`sweep::time_chunks`]),
+/// and what they predict for the whole sweep.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct Calibration {
-    /// Grid samples evaluated.
+    /// Grid samples of the chunks run (skipped codes included).
     pub samples: u64,
     /// Chunks run.
     pub chunks: u64,
-    /// Wall time of the run.
+    /// Wall time of running them.
     pub seconds: f64,
     /// Threads of the run (all cores).
     pub threads: usize,
+    /// Grid samples of the whole sweep ([`total_samples`]).
+    pub sweep_samples: u64,
+    /// The whole sweep's estimated wall time on these threads: per config, the chunks'
+    /// time × its chunk count / the chunks run.
+    pub sweep_seconds: f64,
 }
 
 impl Calibration {
-    /// Samples per second.
+    /// Samples per second of the whole sweep: `sweep_samples / sweep_seconds`.
     pub fn rate(&self) -> f64 {
-        self.samples as f64 / self.seconds
+        self.sweep_samples as f64 / self.sweep_seconds
     }
 }
 
-/// Measure this machine's throughput on the sweep itself (`glint::sweep::run_config` on
-/// narrow shards of a few chunks, on all cores): round r runs, of every config, the r-th
-/// such shard counted from the middle of its chunk list, until `min` has passed or every
-/// chunk has run.
+/// Measure this machine's throughput on the sweep itself: per config, chunks spread evenly
+/// over its whole chunk list ([`sweep::time_chunks`]: the sweep's own visiting order), 16 at
+/// first and 4× more each round while the config's share of `min` lasts (without overrunning
+/// it twice) and chunks remain; the last round's timing counts.
+/// The configs' estimates add up to the sweep's.
 pub fn calibrate(cfgs: &[Config], spec: &Spec, min: Duration) -> Result<Calibration> {
-    /// About this many chunks per run.
-    const CHUNKS: u64 = 4;
-    let t0 = Instant::now();
-    let mut ofs = vec![];
+    let share = min.as_secs_f64() / cfgs.len().max(1) as f64;
+    let (mut samples, mut chunks, mut seconds, mut sweep_seconds) = (0, 0, 0.0, 0.0);
     for c in cfgs {
         let total = sweep::chunk_count(std::slice::from_ref(c), spec, Shard::ALL)?;
-        ofs.push((total / CHUNKS).clamp(1, u32::MAX as u64) as u32);
-    }
-    let (mut samples, mut chunks) = (0, 0);
-    'rounds: for r in 0.. {
-        let mut ran = false;
-        for (c, &of) in cfgs.iter().zip(&ofs) {
-            if r >= of {
-                continue;
+        let mut count = 16u64.min(total);
+        let mut spent = 0.0;
+        let t = loop {
+            let t = sweep::time_chunks(c, spec, count)?;
+            spent += t.seconds;
+            // the next round takes about 4× this one: stop rather than overrun the share 2×
+            if spent >= share || count >= total || spent + 4.0 * t.seconds > 2.0 * share {
+                break t;
             }
-            ran = true;
-            let k = (of / 2 + r) % of;
-            let run: ConfigRun = sweep::run_config(c, spec, Shard { k, of }, &|_| {})?;
-            samples += run.acc.lobe_cs16.count;
-            chunks += run.acc.chunks.len();
-            if t0.elapsed() >= min {
-                break 'rounds;
-            }
-        }
-        if !ran {
-            break;
-        }
+            count = (count * 4).min(total);
+        };
+        samples += t.samples;
+        chunks += t.chunks;
+        seconds += t.seconds;
+        sweep_seconds += t.sweep_seconds();
     }
-    let seconds = t0.elapsed().as_secs_f64();
-    if samples == 0 {
+    if samples == 0 || !(sweep_seconds > 0.0) {
         return Err(Error::Invalid(
             "plan: the calibration run evaluated no samples; give --rate".into(),
         ));
@@ -116,6 +114,8 @@ pub fn calibrate(cfgs: &[Config], spec: &Spec, min: Duration) -> Result<Calibrat
         chunks,
         seconds,
         threads: rayon::current_num_threads(),
+        sweep_samples: total_samples(cfgs, spec),
+        sweep_seconds,
     })
 }
 

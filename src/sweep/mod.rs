@@ -226,6 +226,68 @@ pub fn work_total(cfgs: &[Config], spec: &Spec, shard: Shard) -> Result<u64> {
     Ok(t)
 }
 
+/// A timed sample of one config's chunks ([`time_chunks`]): what sizes a sharded sweep.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct ChunkTiming {
+    /// Chunks run.
+    pub chunks: u64,
+    /// Chunks of the config's whole sweep.
+    pub total: u64,
+    /// Grid samples of the chunks run (skipped codes included).
+    pub samples: u64,
+    /// Wall time of running them on all cores (the sweep's set-up excluded).
+    pub seconds: f64,
+}
+
+impl ChunkTiming {
+    /// The whole sweep's estimated wall time on all cores: `seconds · total / chunks`.
+    pub fn sweep_seconds(&self) -> f64 {
+        self.seconds * self.total as f64 / self.chunks.max(1) as f64
+    }
+}
+
+/// Run `count` chunks of `cfg`'s sweep on all cores, timed, and discard what they measure.
+/// The chunks are the first `count` of the golden-ratio stride over the whole chunk list
+/// (the order the sweep visits them in, see `run_range`): spread evenly over every region of
+/// it, so that their time × total / count estimates the whole sweep's without the bias of a
+/// contiguous slice (an exhaustive sweep's lit chunks are bunched at the top codes) and
+/// without the per-run set-up of many small shards.
+///
+/// ```
+/// use glint::{datapath::Config, sweep::{time_chunks, Spec}};
+/// let spec = Spec { n_lo: 16, n_hi: 200, ..Spec::default() };
+/// let t = time_chunks(&Config::preset("q12").unwrap(), &spec, 2).unwrap();
+/// // 4 097 codes in 2 blocks × n in 3 groups of 64
+/// assert_eq!((t.chunks, t.total), (2, 6));
+/// assert!(t.samples > 0 && t.sweep_seconds() >= t.seconds);
+/// ```
+pub fn time_chunks(cfg: &Config, spec: &Spec, count: u64) -> Result<ChunkTiming> {
+    let p = Pipeline::new(cfg)?;
+    let mut ctx = Ctx::new(&p, spec);
+    ctx.window = ctx.windows();
+    let total = ctx.chunk_count();
+    let count = count.clamp(1, total.max(1)).min(total);
+    let step = spread(total.max(1));
+    let t0 = std::time::Instant::now();
+    let part = (0..count)
+        .into_par_iter()
+        .fold(
+            || (Part::default(), exhaustive::Scratch::default()),
+            |(mut part, mut scratch), j| {
+                ctx.run_chunk(&mut part, &mut scratch, ctx.chunk((j * step) % total));
+                (part, scratch)
+            },
+        )
+        .map(|(part, _)| part)
+        .reduce(Part::default, Part::merge);
+    Ok(ChunkTiming {
+        chunks: count,
+        total,
+        samples: part.acc.lobe_cs16.count,
+        seconds: t0.elapsed().as_secs_f64(),
+    })
+}
+
 /// Sweep one config over its shard of chunks, on all cores.
 ///
 /// ```
