@@ -213,6 +213,8 @@ fn uniform_configs_every_width_and_rounding() {
 /// model, the hard cases and 4 000 random inputs, on every ISA, against `Pipeline::eval`.
 #[test]
 fn wide_vector_path_matches_the_model_at_32_to_48_bits() {
+    // configs whose coefficient product runs on IFMA, and on 32-bit limbs
+    let mut coef_paths = [0, 0];
     for f in [32u32, 33, 40, 47, 48] {
         for (j, round) in Round::ALL.into_iter().enumerate() {
             for (o, overflow) in [Overflow::Saturate, Overflow::Wrap].into_iter().enumerate() {
@@ -239,6 +241,9 @@ fn wide_vector_path_matches_the_model_at_32_to_48_bits() {
                     Kernel::new(&p).post_is_wide_vector(),
                     "f {f} {round:?} {overflow:?}: N·L and coefficient on the limb path"
                 );
+                if p.coef().is_some() {
+                    coef_paths[Kernel::new(&p).post_coef_is_ifma() as usize] += 1;
+                }
                 let seed = f as u64 * 131 + j as u64 * 7 + o as u64;
                 check(&p, 4099, seed).unwrap();
                 // one n for every sample (a sweep's row: the coefficient is broadcast)
@@ -248,6 +253,14 @@ fn wide_vector_path_matches_the_model_at_32_to_48_bits() {
                 }
             }
         }
+    }
+    // `check` runs every ISA; on a CPU with IFMA the detected kernel shows both paths
+    assert!(
+        coef_paths[0] > 0,
+        "no coefficient on the limb products: {coef_paths:?}"
+    );
+    if Isa::detect() == Isa::Avx512Ifma {
+        assert!(coef_paths[1] > 0, "no coefficient on IFMA: {coef_paths:?}");
     }
 }
 

@@ -104,7 +104,7 @@ pub fn calibrate(cfgs: &[Config], spec: &Spec, min: Duration) -> Result<Calibrat
         seconds += t.seconds;
         sweep_seconds += t.sweep_seconds();
     }
-    if samples == 0 || !(sweep_seconds > 0.0) {
+    if samples == 0 || sweep_seconds.is_nan() || sweep_seconds <= 0.0 {
         return Err(Error::Invalid(
             "plan: the calibration run evaluated no samples; give --rate".into(),
         ));

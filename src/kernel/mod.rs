@@ -370,6 +370,20 @@ impl Kernel {
         self.post_k.is_some()
     }
 
+    /// Whether the coefficient product of the vector wide path runs on IFMA's 52-bit
+    /// multiplies (this kernel's ISA is [`Isa::Avx512Ifma`] and every coefficient is below
+    /// 2^52); else on four 32-bit limb products.
+    ///
+    /// ```
+    /// use glint::{datapath::{Config, Pipeline}, kernel::{Isa, Kernel}};
+    /// let p = Pipeline::new(&Config::preset("q32").unwrap()).unwrap();
+    /// let k = Kernel::new(&p);
+    /// assert_eq!(k.post_coef_is_ifma(), k.isa() == Isa::Avx512Ifma);
+    /// ```
+    pub fn post_coef_is_ifma(&self) -> bool {
+        self.isa == Isa::Avx512Ifma && self.post_k.as_ref().is_some_and(|k| k.coef_fits_52())
+    }
+
     /// Whether [`Kernel::eval`] runs on the narrow path (the lobe chain, N·L and coefficient
     /// products all fit u64, the coefficient fits u32).
     pub fn eval_is_narrow(&self) -> bool {
@@ -463,6 +477,12 @@ impl Kernel {
                 macro_rules! go {
                     ($nl:literal, $c:literal) => {
                         match &self.post_k {
+                            #[cfg(target_arch = "x86_64")]
+                            Some(k) if self.isa == Isa::Avx512Ifma && k.coef_fits_52() => {
+                                // SAFETY: a Kernel holds this ISA only if `is_available` found
+                                // AVX-512 F/BW/DQ/VL and IFMA; the table fits.
+                                unsafe { wide::avx512::post_loop52::<$nl, $c>(k, io) }
+                            }
                             #[cfg(target_arch = "x86_64")]
                             Some(k) if matches!(self.isa, Isa::Avx512 | Isa::Avx512Ifma) => {
                                 // SAFETY: a Kernel holds these ISAs only if `is_available`

@@ -422,6 +422,8 @@ pub(crate) struct PostConsts {
     wrap: u64,
     /// Whether the coefficient's product saturates (else it wraps).
     saturate: bool,
+    /// Every coefficient is below 2^52 ([`PostConsts::coef_fits_52`]).
+    fits52: bool,
 }
 
 impl PostConsts {
@@ -453,6 +455,7 @@ impl PostConsts {
             }
             None => (None, vec![], u64::MAX, u64::MAX),
         };
+        let fits52 = table.iter().all(|&c| c < 1 << 52);
         Some(PostConsts {
             nl,
             coef,
@@ -460,7 +463,14 @@ impl PostConsts {
             sat,
             wrap,
             saturate,
+            fits52,
         })
+    }
+
+    /// Whether every coefficient is below 2^52, so that its product with a lobe (< 2^49)
+    /// can run on IFMA's 52-bit multiplies.
+    pub(crate) fn coef_fits_52(&self) -> bool {
+        self.fits52
     }
 
     /// The output of one sample from its lobe (`nl` and `n` as the stages need them).
@@ -552,6 +562,27 @@ pub(crate) mod avx512 {
         let mut hi = _mm512_add_epi64(p11, _mm512_srli_epi64::<32>(mid));
         hi = _mm512_mask_add_epi64(hi, mc, hi, _mm512_set1_epi64(1 << 32));
         hi = _mm512_mask_add_epi64(hi, cl, hi, one);
+        round(v, hi, lo)
+    }
+
+    /// [`apply`] for `a < 2^49` and `b < 2^52` on IFMA: the product (< 2^101) from its two
+    /// 52-bit halves, `lo = l | h << 52` and `hi = h >> 12`.
+    #[inline]
+    #[target_feature(enable = "avx2,avx512f,avx512bw,avx512dq,avx512vl,avx512ifma")]
+    fn apply52(v: &V, a: __m512i, b: __m512i) -> (__m512i, __m512i) {
+        let z = _mm512_setzero_si512();
+        let l = _mm512_madd52lo_epu64(z, a, b);
+        let h = _mm512_madd52hi_epu64(z, a, b);
+        let lo = _mm512_or_si512(l, _mm512_slli_epi64::<52>(h));
+        round(v, _mm512_srli_epi64::<12>(h), lo)
+    }
+
+    /// `(p + c + bit_s(p)·e) >> s` of the product `p = hi·2^64 + lo`, as `(hi, lo)`.
+    #[inline]
+    #[target_feature(enable = "avx2,avx512f,avx512bw,avx512dq,avx512vl")]
+    fn round(v: &V, hi: __m512i, lo: __m512i) -> (__m512i, __m512i) {
+        let one = _mm512_set1_epi64(1);
+        let mut hi = hi;
         // the kept LSB, bit s of (hi, lo)
         let bit = _mm512_and_si512(
             _mm512_or_si512(_mm512_srlv_epi64(lo, v.s), _mm512_srlv_epi64(hi, v.s64)),
@@ -577,6 +608,34 @@ pub(crate) mod avx512 {
     /// The CPU must have AVX-512 F, BW, DQ and VL.
     #[target_feature(enable = "avx2,avx512f,avx512bw,avx512dq,avx512vl")]
     pub(crate) unsafe fn post_loop<const NL: bool, const COEF: bool>(
+        k: &PostConsts,
+        io: super::super::Io<u64, u64>,
+    ) {
+        // SAFETY: the caller guarantees the features
+        unsafe { body::<NL, COEF, false>(k, io) }
+    }
+
+    /// [`post_loop`] with the coefficient product on IFMA ([`apply52`]), for a coefficient
+    /// table below 2^52 ([`PostConsts::coef_fits_52`]).
+    ///
+    /// # Safety
+    /// The CPU must have AVX-512 F, BW, DQ, VL and IFMA, and the table must fit.
+    #[target_feature(enable = "avx2,avx512f,avx512bw,avx512dq,avx512vl,avx512ifma")]
+    pub(crate) unsafe fn post_loop52<const NL: bool, const COEF: bool>(
+        k: &PostConsts,
+        io: super::super::Io<u64, u64>,
+    ) {
+        debug_assert!(k.coef_fits_52());
+        // SAFETY: the caller guarantees the features
+        unsafe { body::<NL, COEF, true>(k, io) }
+    }
+
+    /// The loop of [`post_loop`] and [`post_loop52`] (inlined into each).
+    ///
+    /// # Safety
+    /// As [`post_loop`]; with `C52` as [`post_loop52`].
+    #[inline(always)]
+    unsafe fn body<const NL: bool, const COEF: bool, const C52: bool>(
         k: &PostConsts,
         io: super::super::Io<u64, u64>,
     ) {
@@ -627,7 +686,11 @@ pub(crate) mod avx512 {
                             _mm512_i64gather_epi64::<8>(idx, k.table.as_ptr().cast())
                         }
                     };
-                    let (hi, lo) = apply(&vc, s, c);
+                    let (hi, lo) = if C52 {
+                        apply52(&vc, s, c)
+                    } else {
+                        apply(&vc, s, c)
+                    };
                     let mut y = _mm512_min_epu64(lo, sat);
                     if k.saturate {
                         let over = _mm512_test_epi64_mask(hi, hi);
