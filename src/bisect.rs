@@ -26,8 +26,8 @@ pub fn first_true(lo: u64, hi: u64, mut pred: impl FnMut(u64) -> bool) -> u64 {
     lo
 }
 
-/// [`first_true`] by galloping up from `lo`: probes `lo`, `lo + 1`, `lo + 3`, `lo + 7`, …
-/// until `pred` holds, then bisects the last gap. The same result for a monotone `pred`, in
+/// [`first_true`] by galloping up from `lo`: probes `lo`, `lo + 2`, `lo + 6`, `lo + 14`, …
+/// (gaps doubling) until `pred` holds, then bisects the last gap. The same result for a monotone `pred`, in
 /// about 2·log₂(result − lo) evaluations instead of log₂(hi − lo): the faster search when
 /// the answer lies near `lo` (a run of searches with increasing targets, each starting where
 /// the previous one ended). Never evaluates at `hi`.

@@ -637,9 +637,13 @@ fn known_zero_rows_match_their_scalar_definition_on_every_isa() {
             .map(|_| 1.0 - 16.0 / n as f64 - r.below(1 << 20) as f64 / (1u64 << 24) as f64)
             .collect();
         let mut cpow = vec![0.0; len];
+        // the first rows at one magnitude throughout (each sums path alone), then per block
+        let whole = [-30.0, -27.0, -20.0, -12.0, -10.0, 0.0, 8.0, 12.0]
+            .get(i)
+            .copied();
         for blk in cpow.chunks_mut(256) {
             // |error| of the lobe about 2^k LSB
-            let k = r.below(47) as f64 - 34.0;
+            let k = whole.unwrap_or(r.below(47) as f64 - 34.0);
             for v in blk {
                 *v = f64::exp2(k) / ls * (1.0 + r.below(1 << 20) as f64 / (1u64 << 20) as f64);
             }
@@ -668,7 +672,7 @@ fn known_zero_rows_match_their_scalar_definition_on_every_isa() {
                 let mut got = RowSums::default();
                 row_sums_hot(&k, &row, zero, [f64::INFINITY; 4], &mut got);
                 for (s, (g, w)) in got.err.iter().zip(&want.err).enumerate() {
-                    // beyond WIDE_BELOW the sums are documented as inexact
+                    // beyond sums_exact_below the sums are documented as inexact
                     let keep = |e: &ErrRow| match w.max_abs() < sums_exact_below(isa) {
                         true => *e,
                         false => ErrRow {
@@ -681,10 +685,12 @@ fn known_zero_rows_match_their_scalar_definition_on_every_isa() {
                     assert_eq!(keep(g), keep(w), "{what}");
                 }
             }
+            // rows whose every block took one path: none (max below 2^−24), Σ e alone (below
+            // 2^−9, with a non-zero sum), narrow (squares summed, no wide block), wide
             for e in &want.err {
                 let m = e.max_abs();
-                seen[0] |= m < 1.0 / (1u64 << 24) as f64;
-                seen[1] |= m > 0.0 && e.sumsq == 0 && e.sum != 0;
+                seen[0] |= m > 0.0 && m < 1.0 / (1u64 << 24) as f64;
+                seen[1] |= m < 1.0 / 512.0 && e.sum != 0;
                 seen[2] |= e.sumsq != 0 && e.wide_blocks == 0;
                 seen[3] |= e.wide_blocks > 0 && m < WIDE_BELOW;
             }

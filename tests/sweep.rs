@@ -326,3 +326,31 @@ fn albedo_of_the_exact_coefficient_is_near_one_at_16_bits() {
 
 #[path = "sweep/brute.rs"]
 mod brute;
+
+/// `sweep::time_chunks` runs the first chunks of the sweep's own visiting order: asked for
+/// every chunk it runs each exactly once (all the grid's samples), and asked for fewer it runs
+/// that many, spread over the list.
+#[test]
+fn time_chunks_runs_the_sweeps_own_chunks() {
+    let cfg = Config::preset("q16").unwrap();
+    let spec = Spec {
+        n_lo: 16,
+        n_hi: 300,
+        mode: Some(Mode::Exhaustive),
+        ..Spec::default()
+    };
+    let total = sweep::chunk_count(std::slice::from_ref(&cfg), &spec, Shard::ALL).unwrap();
+    let all = sweep::time_chunks(&cfg, &spec, total).unwrap();
+    assert_eq!((all.chunks, all.total), (total, total));
+    assert_eq!(all.samples, ((1u64 << 16) + 1) * 285);
+    let some = sweep::time_chunks(&cfg, &spec, total / 2).unwrap();
+    assert_eq!(some.chunks, total / 2);
+    assert!(
+        some.samples < all.samples && some.samples * 3 > all.samples,
+        "{some:?}"
+    );
+    assert_eq!(
+        sweep::time_chunks(&cfg, &spec, 10 * total).unwrap().chunks,
+        total
+    );
+}

@@ -78,7 +78,7 @@ fn summary(plan: &Plan, rate: f64, calibration: Option<&Calibration>) {
     match calibration {
         Some(c) => errln!(
             "glint plan: {} shards of about {} samples, {:.3} s each at {:.3e} samples/s \
-             (calibrated: {} chunks of {} samples in {:.2} s on {} threads)",
+             (calibrated: {} chunks, {} samples in all, in {:.2} s on {} threads)",
             plan.shards,
             plan.samples_per_shard,
             plan.est_seconds_per_shard,

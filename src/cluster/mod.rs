@@ -79,8 +79,8 @@ impl Calibration {
 }
 
 /// Measure this machine's throughput on the sweep itself: per config, chunks spread evenly
-/// over its whole chunk list ([`sweep::time_chunks`]: the sweep's own visiting order), 16 at
-/// first and 4× more each round while the config's share of `min` lasts (without overrunning
+/// over its whole chunk list ([`sweep::time_chunks`]: the sweep's own visiting order), 4 per
+/// thread (at least 16) at first and 4× more each round while the config's share of `min` lasts (without overrunning
 /// it twice) and chunks remain; the last round's timing counts.
 /// The configs' estimates add up to the sweep's.
 pub fn calibrate(cfgs: &[Config], spec: &Spec, min: Duration) -> Result<Calibration> {
@@ -88,7 +88,8 @@ pub fn calibrate(cfgs: &[Config], spec: &Spec, min: Duration) -> Result<Calibrat
     let (mut samples, mut chunks, mut seconds, mut sweep_seconds) = (0, 0, 0.0, 0.0);
     for c in cfgs {
         let total = sweep::chunk_count(std::slice::from_ref(c), spec, Shard::ALL)?;
-        let mut count = 16u64.min(total);
+        // enough chunks to keep every thread busy from the first round
+        let mut count = (4 * rayon::current_num_threads() as u64).max(16).min(total);
         let mut spent = 0.0;
         let t = loop {
             let t = sweep::time_chunks(c, spec, count)?;

@@ -447,7 +447,9 @@ impl Kernel {
     }
 
     /// The lobe and the final output of every sample (`nl` is required when the pipeline has
-    /// the N·L multiply and ignored otherwise).
+    /// the N·L multiply and ignored otherwise). Every N·L must be at most 1.0, as
+    /// `Pipeline::eval` requires (checked in debug builds; beyond it the outputs are not
+    /// specified).
     pub fn eval(
         &self,
         x: &[u64],
@@ -459,6 +461,10 @@ impl Kernel {
         assert!(x.len() == n.len() && x.len() == lobe.len() && x.len() == out.len());
         assert!(self.p.nl.is_none() || nl.is_some_and(|v| v.len() == x.len()));
         let nl = nl.unwrap_or(&[]);
+        debug_assert!(self.p.nl().is_none_or(|s| {
+            let one = 1u64 << s.input_frac;
+            nl.iter().all(|&v| v <= one)
+        }));
         let io = Io {
             x,
             n,

@@ -17,9 +17,9 @@ pub const SUM_SCALE: f64 = (1u64 << 24) as f64;
 /// `sweep::Stats::sumsq`, re-exported as `sweep::SQ_SCALE`).
 pub const SQ_SCALE: f64 = (1u64 << 16) as f64;
 /// Below this many LSBs a block's sums take the narrow path: `|trunc(e·2^24)| < 2^41` and
-/// `trunc(e²·2^16) < 2^50`, so one f64 → integer conversion by the 2^52 offset per value is
-/// exact and a block's u64 sums cannot overflow. A block whose max |e| reaches it is summed
-/// again on the wide path (see [`WIDE_BELOW`]).
+/// `trunc(e²·2^16) < 2^50`, so one f64 → integer conversion per value (direct on AVX-512, by
+/// the 2^52 offset elsewhere) is exact and a block's u64 sums cannot overflow. A block whose
+/// max |e| reaches it takes the wide path (see [`WIDE_BELOW`], [`WIDE_CVT_BELOW`]).
 pub const EXACT_BELOW: f64 = (1u64 << 17) as f64;
 /// The row's sums are exact only while every |error| is below this many LSBs: the wide path
 /// splits each per-sample integer `t = trunc(e·2^24)` (|t| < 2^57) and `q = trunc(e²·2^16)`
@@ -98,7 +98,7 @@ impl Sample for u64 {
 }
 
 /// One row's accumulators for one error (datapath − reference, in LSBs): exact while
-/// [`ErrRow::max_abs`] < [`WIDE_BELOW`].
+/// [`ErrRow::max_abs`] < [`sums_exact_below`] of the ISA.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
 pub struct ErrRow {
     /// Samples with |e| ≤ ½.
@@ -267,10 +267,11 @@ fn cvt(v: f64) -> i64 {
 
 /// The fixed-point sums of one block whose max |e| has the f64 bits `mx`, by the cheapest
 /// exact path: none below [`NO_SUM_BELOW`], Σ `trunc(e·2^24)` alone below [`NO_SQ_BELOW`],
-/// the narrow path below [`EXACT_BELOW`], else the wide one (exact while
-/// `mx < WIDE_BELOW`; the caller checks the row's maximum). With `CVT` (AVX-512 DQ) the
-/// truncations convert directly to i64; without it (no packed conversion on AVX2) by the
-/// 2^52 offset, which vectorizes there.
+/// the narrow path below [`EXACT_BELOW`], else the wide one (exact while `mx` is below
+/// [`WIDE_BELOW`], with `CVT` below [`WIDE_CVT_BELOW`] by [`wider_sums`]; the caller checks
+/// the row's maximum against [`sums_exact_below`]). With `CVT` (AVX-512 DQ) the truncations
+/// convert directly to i64; without it (no packed conversion on AVX2) by the 2^52 offset,
+/// which vectorizes there.
 #[inline(always)]
 fn sums<const CVT: bool>(acc: &mut ErrRow, e: &[f64], mx: u64) {
     let m = e.len() as u64;

@@ -422,7 +422,7 @@ pub(crate) struct PostConsts {
     wrap: u64,
     /// Whether the coefficient's product saturates (else it wraps).
     saturate: bool,
-    /// Every coefficient is below 2^52 ([`PostConsts::coef_fits_52`]).
+    /// A coefficient stage whose every coefficient is below 2^52 ([`PostConsts::coef_fits_52`]).
     fits52: bool,
 }
 
@@ -455,7 +455,7 @@ impl PostConsts {
             }
             None => (None, vec![], u64::MAX, u64::MAX),
         };
-        let fits52 = table.iter().all(|&c| c < 1 << 52);
+        let fits52 = coef.is_some() && table.iter().all(|&c| c < 1 << 52);
         Some(PostConsts {
             nl,
             coef,
@@ -467,8 +467,8 @@ impl PostConsts {
         })
     }
 
-    /// Whether every coefficient is below 2^52, so that its product with a lobe (< 2^49)
-    /// can run on IFMA's 52-bit multiplies.
+    /// Whether there is a coefficient stage and every coefficient is below 2^52, so that its
+    /// product with a lobe (< 2^49) can run on IFMA's 52-bit multiplies.
     pub(crate) fn coef_fits_52(&self) -> bool {
         self.fits52
     }

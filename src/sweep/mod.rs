@@ -49,9 +49,9 @@
 //! multiply per n), exact/faithful counts,
 //! integer sums, the maximum as a bit pattern, monotonicity and energy, all vectorized. The
 //! argmax is searched in a second scalar pass over the row only when the row's maximum can
-//! replace the running one. A block of a row whose maximum reaches
-//! [`crate::kernel::stats::EXACT_BELOW`] (2^17) LSBs is summed again on a wide exact path
-//! (each fixed-point integer split into high and low 32-bit parts); a statistic whose row
+//! replace the running one. Each 256-sample block of a row takes the cheapest exact sums for
+//! its maximum: a block whose maximum reaches [`crate::kernel::stats::EXACT_BELOW`] (2^17)
+//! LSBs takes a wide exact path (each fixed-point integer split into parts); a statistic whose row
 //! maximum reaches [`crate::kernel::stats::sums_exact_below`] (2^39 LSBs on AVX-512, 2^33
 //! elsewhere), or is NaN, is redone
 //! with the scalar [`Stats::add`].
@@ -272,7 +272,14 @@ pub fn time_chunks(cfg: &Config, spec: &Spec, count: u64) -> Result<ChunkTiming>
     let part = (0..count)
         .into_par_iter()
         .fold(
-            || (Part::default(), exhaustive::Scratch::default()),
+            || {
+                // the candidate windows of a real run, so that its scans are timed too
+                let part = Part {
+                    near: ctx.window.map(exact::Near::new),
+                    ..Part::default()
+                };
+                (part, exhaustive::Scratch::default())
+            },
             |(mut part, mut scratch), j| {
                 ctx.run_chunk(&mut part, &mut scratch, ctx.chunk((j * step) % total));
                 (part, scratch)
