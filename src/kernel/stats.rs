@@ -205,9 +205,9 @@ const NO_SUM_BELOW: f64 = 1.0 / (1u64 << 24) as f64;
 /// Below 2^−9 LSB every `trunc(e²·2^16)` is 0 (`e·e` rounds to at most 2^−18).
 const NO_SQ_BELOW: f64 = 1.0 / (1u64 << 9) as f64;
 
-/// The counts and the maximum of one block in one pass, then its sums ([`sums`]).
+/// Samples with |e| ≤ ½, with |e| < 1, and the max |e| as f64 bits, of one block (one pass).
 #[inline(always)]
-fn reduce<const CVT: bool>(acc: &mut ErrRow, e: &[f64], start: usize) -> u64 {
+fn counts_max(e: &[f64]) -> (u64, u64, u64) {
     let (mut ex, mut fa, mut mx) = (0u64, 0u64, 0u64);
     for &e in e {
         let a = e.abs();
@@ -215,6 +215,13 @@ fn reduce<const CVT: bool>(acc: &mut ErrRow, e: &[f64], start: usize) -> u64 {
         fa += (a < 1.0) as u64;
         mx = mx.max(a.to_bits());
     }
+    (ex, fa, mx)
+}
+
+/// The counts and the maximum of one block in one pass, then its sums ([`sums`]).
+#[inline(always)]
+fn reduce<const CVT: bool>(acc: &mut ErrRow, e: &[f64], start: usize) -> u64 {
+    let (ex, fa, mx) = counts_max(e);
     acc.exact += ex;
     acc.faithful += fa;
     raise(acc, mx, start);
@@ -234,12 +241,7 @@ fn reduce_small<const CVT: bool>(acc: &mut ErrRow, e: &[f64], start: usize) -> u
         acc.exact += e.len() as u64;
         acc.faithful += e.len() as u64;
     } else {
-        let (mut ex, mut fa) = (0u64, 0u64);
-        for &e in e {
-            let a = e.abs();
-            ex += (a <= 0.5) as u64;
-            fa += (a < 1.0) as u64;
-        }
+        let (ex, fa, _) = counts_max(e);
         acc.exact += ex;
         acc.faithful += fa;
     }
@@ -265,6 +267,28 @@ fn cvt(v: f64) -> i64 {
     unsafe { v.to_int_unchecked::<i64>() }
 }
 
+/// `trunc(v)` as a term of a wrapping u64 sum, for |v| below the offset's range (2^51 for
+/// [`M51`], 0 ≤ v < 2^52 for [`M52`]): with `CVT` converted directly ([`cvt`]), else as the
+/// bits of `trunc(v) + off` (vectorizes, unlike `as`), which [`untermed`] corrects.
+#[inline(always)]
+fn term<const CVT: bool>(v: f64, off: f64) -> u64 {
+    if CVT {
+        cvt(v) as u64
+    } else {
+        (v.trunc() + off).to_bits()
+    }
+}
+
+/// The sum of `m` [`term`]s with the offset `off` taken out again.
+#[inline(always)]
+fn untermed<const CVT: bool>(sum: u64, m: u64, off: f64) -> u64 {
+    if CVT {
+        sum
+    } else {
+        sum.wrapping_sub(m.wrapping_mul(off.to_bits()))
+    }
+}
+
 /// The fixed-point sums of one block whose max |e| has the f64 bits `mx`, by the cheapest
 /// exact path: none below [`NO_SUM_BELOW`], Σ `trunc(e·2^24)` alone below [`NO_SQ_BELOW`],
 /// the narrow path below [`EXACT_BELOW`], else the wide one (exact while `mx` is below
@@ -278,40 +302,21 @@ fn sums<const CVT: bool>(acc: &mut ErrRow, e: &[f64], mx: u64) {
     if mx < NO_SUM_BELOW.to_bits() {
         // every |e·2^24| < 1
     } else if mx < NO_SQ_BELOW.to_bits() {
-        if CVT {
-            let mut sb = 0i64;
-            for &e in e {
-                // |e·2^24| < 2^15
-                sb = sb.wrapping_add(cvt(e * SUM_SCALE));
-            }
-            acc.sum += sb as i128;
-        } else {
-            let mut sb = 0u64;
-            for &e in e {
-                sb = sb.wrapping_add(((e * SUM_SCALE).trunc() + M51).to_bits());
-            }
-            acc.sum += sb.wrapping_sub(m.wrapping_mul(M51.to_bits())) as i64 as i128;
+        let mut sb = 0u64;
+        for &e in e {
+            // |e·2^24| < 2^15
+            sb = sb.wrapping_add(term::<CVT>(e * SUM_SCALE, M51));
         }
+        acc.sum += untermed::<CVT>(sb, m, M51) as i64 as i128;
     } else if mx < EXACT_BELOW.to_bits() {
-        if CVT {
-            let (mut sb, mut qb) = (0i64, 0i64);
-            for &e in e {
-                // |e·2^24| < 2^41, e²·2^16 < 2^50
-                sb = sb.wrapping_add(cvt(e * SUM_SCALE));
-                qb = qb.wrapping_add(cvt(e * e * SQ_SCALE));
-            }
-            acc.sum += sb as i128;
-            acc.sumsq += qb as u128;
-        } else {
-            let (mut sb, mut qb) = (0u64, 0u64);
-            for &e in e {
-                // integer-valued f64s to integers by an offset (vectorizes, unlike `as`)
-                sb = sb.wrapping_add(((e * SUM_SCALE).trunc() + M51).to_bits());
-                qb = qb.wrapping_add(((e * e * SQ_SCALE).trunc() + M52).to_bits());
-            }
-            acc.sum += sb.wrapping_sub(m.wrapping_mul(M51.to_bits())) as i64 as i128;
-            acc.sumsq += qb.wrapping_sub(m.wrapping_mul(M52.to_bits())) as u128;
+        let (mut sb, mut qb) = (0u64, 0u64);
+        for &e in e {
+            // |e·2^24| < 2^41, e²·2^16 < 2^50
+            sb = sb.wrapping_add(term::<CVT>(e * SUM_SCALE, M51));
+            qb = qb.wrapping_add(term::<CVT>(e * e * SQ_SCALE, M52));
         }
+        acc.sum += untermed::<CVT>(sb, m, M51) as i64 as i128;
+        acc.sumsq += untermed::<CVT>(qb, m, M52) as u128;
     } else if CVT && mx < WIDE_BELOW.to_bits() {
         // |trunc(e·2^24)| < 2^57: 64 of them sum below 2^63
         for part in e.chunks(64) {
@@ -503,21 +508,26 @@ pub(super) fn run<O: Sample>(isa: Isa, r: &Row<O>, res: &mut RowSums) {
 /// (AVX-512 DQ).
 fn run_job<O: Sample>(isa: Isa, r: &Row<O>, zero: usize, above: [f64; 4], res: &mut RowSums) {
     if has_cvt(isa) {
-        let job = RowJob::<O, true> {
-            r,
-            zero,
-            above,
-            res,
-        };
-        return dispatch(isa, job);
+        dispatch(
+            isa,
+            RowJob::<O, true> {
+                r,
+                zero,
+                above,
+                res,
+            },
+        )
+    } else {
+        dispatch(
+            isa,
+            RowJob::<O, false> {
+                r,
+                zero,
+                above,
+                res,
+            },
+        )
     }
-    let job = RowJob::<O, false> {
-        r,
-        zero,
-        above,
-        res,
-    };
-    dispatch(isa, job)
 }
 
 /// [`super::Kernel::row_sums`] of a row whose samples before index `zero` are known to have

@@ -219,9 +219,16 @@ impl Layout {
         if ctx.cut.is_empty() {
             return 0;
         }
-        let z = ctx.zero[(n - N_MIN) as usize].clamp(self.lo, self.hi);
         let rs = self.base + r0 as u64;
-        (z.saturating_sub(1).min(self.hi - 1).max(rs) - rs) as usize
+        (self.checked_from(ctx, n).min(self.hi - 1).max(rs) - rs) as usize
+    }
+
+    /// The first code of `lo..hi` at `n` not assumed zero: `zero(n) − 1`, the highest code
+    /// below the [`Ctx::zero`] cutoff, is evaluated and checked (`cut` must not be empty).
+    fn checked_from(&self, ctx: &Ctx, n: u16) -> u64 {
+        ctx.zero[(n - N_MIN) as usize]
+            .clamp(self.lo, self.hi)
+            .saturating_sub(1)
     }
 }
 
@@ -284,11 +291,7 @@ impl Ctx {
             base
         } else {
             (n_lo..=n_hi)
-                .map(|n| {
-                    self.zero[(n - N_MIN) as usize]
-                        .clamp(lo, hi)
-                        .saturating_sub(1)
-                })
+                .map(|n| lay.checked_from(self, n))
                 .min()
                 .unwrap_or(base)
         };

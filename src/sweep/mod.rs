@@ -160,6 +160,16 @@ impl Ctx {
     /// sweep's lit chunks are bunched at the top codes, and a job's chunks run one after the
     /// other (in the plain order one job got all of them and the other core idled).
     fn run_range(&self, range: std::ops::Range<usize>, progress: Progress) -> Part {
+        let mut part = self.run_spread(range.clone(), range.len() as u64, progress);
+        part.acc.chunks = ChunkSet::from_range(range.start as u32..range.end as u32);
+        // the all-skipped chunks check nothing themselves (`Ctx::block`)
+        part.skip.bad |= !self.cut_is_unlit();
+        part
+    }
+
+    /// Run the first `count` chunks of the golden-ratio stride over `range` (all of them when
+    /// `count` is its length) and merge them; `progress` gets each chunk's work.
+    fn run_spread(&self, range: std::ops::Range<usize>, count: u64, progress: Progress) -> Part {
         let new = || {
             let part = Part {
                 near: self.window.map(exact::Near::new),
@@ -168,8 +178,8 @@ impl Ctx {
             (part, exhaustive::Scratch::default())
         };
         let len = range.len() as u64;
-        let step = spread(len);
-        let mut part = (0..len)
+        let step = spread(len.max(1));
+        (0..count.min(len))
             .into_par_iter()
             .fold(new, |(mut part, mut scratch), j| {
                 let chunk = self.chunk(range.start as u64 + (j * step) % len);
@@ -178,11 +188,7 @@ impl Ctx {
                 (part, scratch)
             })
             .map(|(part, _)| part)
-            .reduce(Part::default, Part::merge);
-        part.acc.chunks = ChunkSet::from_range(range.start as u32..range.end as u32);
-        // the all-skipped chunks check nothing themselves (`Ctx::block`)
-        part.skip.bad |= !self.cut_is_unlit();
-        part
+            .reduce(Part::default, Part::merge)
     }
 }
 
@@ -267,26 +273,9 @@ pub fn time_chunks(cfg: &Config, spec: &Spec, count: u64) -> Result<ChunkTiming>
     ctx.window = ctx.windows();
     let total = ctx.chunk_count();
     let count = count.clamp(1, total.max(1)).min(total);
-    let step = spread(total.max(1));
     let t0 = std::time::Instant::now();
-    let part = (0..count)
-        .into_par_iter()
-        .fold(
-            || {
-                // the candidate windows of a real run, so that its scans are timed too
-                let part = Part {
-                    near: ctx.window.map(exact::Near::new),
-                    ..Part::default()
-                };
-                (part, exhaustive::Scratch::default())
-            },
-            |(mut part, mut scratch), j| {
-                ctx.run_chunk(&mut part, &mut scratch, ctx.chunk((j * step) % total));
-                (part, scratch)
-            },
-        )
-        .map(|(part, _)| part)
-        .reduce(Part::default, Part::merge);
+    // the chunks as a real run visits them, with its candidate windows
+    let part = ctx.run_spread(0..total as usize, count, &|_| {});
     Ok(ChunkTiming {
         chunks: count,
         total,
