@@ -698,3 +698,81 @@ fn known_zero_rows_match_their_scalar_definition_on_every_isa() {
     }
     assert_eq!(seen, [true; 4], "paths hit: none, Σ e only, narrow, wide");
 }
+
+/// Lit rows (cs_16 > 0, lobe and output near it) whose cos^n errors sit at one magnitude per
+/// 256-sample block, from 2^−30 to 2^38 LSB — the first rows at one magnitude throughout,
+/// the others changing from block to block, so that the per-block choices of the vector
+/// reductions (narrow or wide sums, chosen from the previous block and checked afterwards)
+/// are right, wrong in either direction, and beyond the wide sums' range: on every ISA
+/// `row_sums` equals [`row_model`] (the sums where the row's errors stay below the ISA's
+/// limit), and the rows reach the wide sums below and above `WIDE_BELOW`.
+#[test]
+fn lit_rows_with_cos_n_errors_of_every_magnitude_match_their_scalar_definition() {
+    let p = Pipeline::new(&Config::preset("q16").unwrap()).unwrap();
+    let mut r = Rng(47);
+    let mut rows = vec![];
+    for i in 0..40 {
+        let len = [255usize, 256, 1000, 2049, 4097][i % 5];
+        let n = 16 + r.below(1009) as u32;
+        let (ls, os) = ([20.0, 32.0, 12.0][i % 3], [20.0, 30.0, 16.0][i / 3 % 3]);
+        let (ls, os): (f64, f64) = (f64::exp2(ls), f64::exp2(os));
+        let c = 0.5 + r.below(200_000) as f64 / 1000.0;
+        // d < 16/n: cs_16 > 0
+        let x: Vec<f64> = (0..len)
+            .map(|_| 1.0 - r.below(1 << 20) as f64 / (1u64 << 20) as f64 * 16.0 / n as f64)
+            .collect();
+        let near = |v: f64, r: &mut Rng| (v.round() as u64 + r.below(7)).saturating_sub(3);
+        let cs: Vec<f64> = x.iter().map(|&x| reference::cs16(x, n as f64)).collect();
+        let lobe: Vec<u64> = cs.iter().map(|&v| near(v * ls, &mut r)).collect();
+        let out: Vec<u64> = cs.iter().map(|&v| near(c * v * os, &mut r)).collect();
+        let whole = [-30.0, -12.0, 4.0, 16.5, 20.0, 30.0, 32.5, 36.0]
+            .get(i)
+            .copied();
+        let mut cpow = vec![0.0; len];
+        for (b, blk) in cpow.chunks_mut(256).enumerate() {
+            // the lobe's error vs cos^n about ±2^k LSB
+            let k = whole.unwrap_or(r.below(69) as f64 - 30.0);
+            let sign = if (b + i) % 3 == 0 { -1.0 } else { 1.0 };
+            for (j, v) in blk.iter_mut().enumerate() {
+                let lf = lobe[b * 256 + j] as f64;
+                let e = sign * f64::exp2(k) * (1.0 + r.below(1 << 20) as f64 / (1u64 << 20) as f64);
+                *v = (lf - e) / ls;
+            }
+        }
+        rows.push(RowData::<u64> {
+            d: x.iter().map(|&x| 1.0 - x).collect(),
+            hw_lo: (0..len).map(|_| r.below(1 << 32) as u32).collect(),
+            hw_hi: (0..len).map(|_| r.below(1 << 16) as u32).collect(),
+            first: [0, 1, len / 3][i % 3],
+            lobe,
+            out,
+            x,
+            cpow,
+            n,
+            c,
+            lobe_scale: ls,
+            out_scale: os,
+        });
+    }
+    let (wide, _, wider) = check_rows(&p, &rows);
+    // cos^n statistics whose every block is wide, below and above WIDE_BELOW
+    let whole_wide = |lo: f64, hi: f64| {
+        rows.iter().any(|d| {
+            let w = row_model(&d.row(), &d.x, d.n);
+            [1, 3].iter().any(|&s| {
+                let e = &w.err[s];
+                let m = e.max_abs();
+                m >= lo && m < hi && e.wide_blocks == d.x[d.first..].chunks(256).count() as u64
+            })
+        })
+    };
+    assert!(wide > 0 && wider > 0, "wide {wide}, wider {wider}");
+    assert!(
+        whole_wide(EXACT_BELOW, WIDE_BELOW),
+        "no row wide throughout below WIDE_BELOW"
+    );
+    assert!(
+        whole_wide(WIDE_BELOW, f64::INFINITY),
+        "no row wide throughout above WIDE_BELOW"
+    );
+}

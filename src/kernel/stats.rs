@@ -10,6 +10,9 @@
 use super::{dispatch, Isa, Job};
 use crate::reference::pow16;
 
+#[cfg(target_arch = "x86_64")]
+mod avx512;
+
 /// Scale of the error sums: errors in LSBs × 2^24, truncated toward 0 per sample (here and
 /// in `sweep::Stats::sum`, which re-exports it as `sweep::SUM_SCALE`).
 pub const SUM_SCALE: f64 = (1u64 << 24) as f64;
@@ -67,8 +70,23 @@ const M52: f64 = 4_503_599_627_370_496.0;
 /// Samples per inner block (the error buffers stay in L1).
 const SUB: usize = 256;
 
-/// A stored kernel output that converts to f64 (`u32` or `u64`).
-pub trait Sample: Copy + Send + Sync {
+mod sealed {
+    pub trait Sealed {}
+    impl Sealed for u32 {}
+    impl Sealed for u64 {}
+}
+
+/// A stored kernel output that converts to f64: `u32` or `u64` (sealed: the vector row
+/// reductions load slices of these two types directly).
+///
+/// ```
+/// use glint::kernel::stats::Sample;
+/// assert_eq!(7u32.to_f64(), 7.0);
+/// assert_eq!(u32::WIDE, false);
+/// ```
+pub trait Sample: Copy + Send + Sync + sealed::Sealed {
+    /// Whether the type is `u64` (else `u32`).
+    const WIDE: bool;
     /// The value as f64 (exact: every value is below 2^53).
     fn to_f64(self) -> f64;
     /// The value as u64.
@@ -76,6 +94,7 @@ pub trait Sample: Copy + Send + Sync {
 }
 
 impl Sample for u32 {
+    const WIDE: bool = false;
     #[inline(always)]
     fn to_f64(self) -> f64 {
         self as f64
@@ -87,6 +106,7 @@ impl Sample for u32 {
 }
 
 impl Sample for u64 {
+    const WIDE: bool = true;
     #[inline(always)]
     fn to_f64(self) -> f64 {
         self as f64
@@ -412,6 +432,82 @@ fn wide_sumsq(acc: &mut ErrRow, e: &[f64]) {
     acc.sumsq += (s(qh) << 32) + s(ql);
 }
 
+/// The reductions of the known-zero samples `from..z` of a row (lobe = out = 0, cs_16 = +0):
+/// only the two cos^n errors are formed (`0 − reference`), each block by [`reduce_small`].
+#[inline(always)]
+fn zero_blocks<O: Sample, const CVT: bool>(
+    r: &Row<O>,
+    from: usize,
+    z: usize,
+    above: &[f64; 4],
+    res: &mut RowSums,
+) {
+    let mut e = [[0f64; SUB]; 2];
+    let mut start = from;
+    while start < z {
+        let m = SUB.min(z - start);
+        let cpow = &r.cpow[start..start + m];
+        let [e1, e3] = &mut e;
+        for j in 0..m {
+            let cn = cpow[j];
+            e1[j] = 0.0 - cn * r.lobe_scale;
+            e3[j] = 0.0 - r.c * cn * r.out_scale;
+        }
+        let mx1 = reduce_small::<CVT>(&mut res.err[1], &e1[..m], start);
+        let mx3 = reduce_small::<CVT>(&mut res.err[3], &e3[..m], start);
+        mark(&mut res.hot[1], mx1, above[1], start, m);
+        mark(&mut res.hot[3], mx3, above[3], start, m);
+        start += m;
+    }
+}
+
+/// The four errors of the samples `start..start + m` of a row into `e` (what [`errors`]
+/// gives, vectorized).
+#[inline(always)]
+fn form<O: Sample>(r: &Row<O>, start: usize, m: usize, e: &mut [[f64; SUB]; 4]) {
+    let (lobe, out) = (&r.lobe[start..start + m], &r.out[start..start + m]);
+    let (d, cpow) = (&r.d[start..start + m], &r.cpow[start..start + m]);
+    let [e0, e1, e2, e3] = e;
+    for j in 0..m {
+        let lf = lobe[j].to_f64();
+        let of = out[j].to_f64();
+        let cs = cs16_f64(r.a, d[j]);
+        let cn = cpow[j];
+        e0[j] = lf - cs * r.lobe_scale;
+        e1[j] = lf - cn * r.lobe_scale;
+        e2[j] = of - r.c * cs * r.out_scale;
+        e3[j] = of - r.c * cn * r.out_scale;
+    }
+}
+
+/// The reductions of the samples `z..` of a row: the four errors formed a block at a time
+/// into buffers, each then reduced by [`reduce`].
+#[inline(always)]
+fn lit_blocks<O: Sample, const CVT: bool>(
+    r: &Row<O>,
+    z: usize,
+    above: &[f64; 4],
+    res: &mut RowSums,
+) {
+    let len = r.lobe.len();
+    let mut e = [[0f64; SUB]; 4];
+    let mut start = z;
+    while start < len {
+        let m = SUB.min(len - start);
+        form(r, start, m, &mut e);
+        for ((acc, ek), (hot, &above)) in res
+            .err
+            .iter_mut()
+            .zip(&e)
+            .zip(res.hot.iter_mut().zip(above))
+        {
+            let mx = reduce::<CVT>(acc, &ek[..m], start);
+            mark(hot, mx, above, start, m);
+        }
+        start += m;
+    }
+}
+
 pub(super) struct RowJob<'a, 'b, O, const CVT: bool> {
     pub(super) r: &'b Row<'a, O>,
     /// See [`row_sums_zero`].
@@ -435,58 +531,32 @@ impl<O: Sample, const CVT: bool> Job for RowJob<'_, '_, O, CVT> {
                 && r.first <= len
         );
         let res = self.res;
-        let mut e = [[0f64; SUB]; 4];
         // the known-zero samples: lobe = out = 0 and cs_16 = +0, so both cs_16 errors are
         // +0 (exact, faithful, 0 in the sums, never above a maximum) and the cos^n errors are
         // the same expressions with the value 0
         let z = self.zero.clamp(r.first, len);
-        let mut start = r.first;
-        while start < z {
-            let m = SUB.min(z - start);
-            let cpow = &r.cpow[start..start + m];
-            let [_, e1, _, e3] = &mut e;
-            for j in 0..m {
-                let cn = cpow[j];
-                e1[j] = 0.0 - cn * r.lobe_scale;
-                e3[j] = 0.0 - r.c * cn * r.out_scale;
+        #[cfg(target_arch = "x86_64")]
+        if CVT {
+            // SAFETY: `run_job` sets CVT only for an AVX-512 ISA, which a Kernel holds only
+            // when it is available
+            unsafe {
+                avx512::zero_blocks(r, r.first, z, &self.above, res);
+                avx512::lit_blocks(r, z, &self.above, res);
             }
-            let mx1 = reduce_small::<CVT>(&mut res.err[1], &e1[..m], start);
-            let mx3 = reduce_small::<CVT>(&mut res.err[3], &e3[..m], start);
-            mark(&mut res.hot[1], mx1, self.above[1], start, m);
-            mark(&mut res.hot[3], mx3, self.above[3], start, m);
-            start += m;
+        } else {
+            zero_blocks::<O, CVT>(r, r.first, z, &self.above, res);
+            lit_blocks::<O, CVT>(r, z, &self.above, res);
+        }
+        #[cfg(not(target_arch = "x86_64"))]
+        {
+            zero_blocks::<O, CVT>(r, r.first, z, &self.above, res);
+            lit_blocks::<O, CVT>(r, z, &self.above, res);
         }
         for k in [0, 2] {
             res.err[k].exact += (z - r.first) as u64;
             res.err[k].faithful += (z - r.first) as u64;
             // their errors are +0
             mark(&mut res.hot[k], 0, self.above[k], r.first, z - r.first);
-        }
-        while start < len {
-            let m = SUB.min(len - start);
-            let (lobe, out) = (&r.lobe[start..start + m], &r.out[start..start + m]);
-            let (d, cpow) = (&r.d[start..start + m], &r.cpow[start..start + m]);
-            let [e0, e1, e2, e3] = &mut e;
-            for j in 0..m {
-                let lf = lobe[j].to_f64();
-                let of = out[j].to_f64();
-                let cs = cs16_f64(r.a, d[j]);
-                let cn = cpow[j];
-                e0[j] = lf - cs * r.lobe_scale;
-                e1[j] = lf - cn * r.lobe_scale;
-                e2[j] = of - r.c * cs * r.out_scale;
-                e3[j] = of - r.c * cn * r.out_scale;
-            }
-            for ((acc, ek), (hot, &above)) in res
-                .err
-                .iter_mut()
-                .zip(&e)
-                .zip(res.hot.iter_mut().zip(&self.above))
-            {
-                let mx = reduce::<CVT>(acc, &ek[..m], start);
-                mark(hot, mx, above, start, m);
-            }
-            start += m;
         }
         // monotonicity over every pair of the row (the known-zero ones do not decrease)
         let (mut ld, mut od) = (0u64, 0u64);
