@@ -108,6 +108,16 @@ fn pruning_never_changes_the_winner() {
             let key = |f: &Option<Found>| f.as_ref().map(|f| (f.cand, f.error));
             assert_eq!(key(&pruned.winner), key(&plain.winner), "{name} {pr:?}");
             assert!(pruned.stats.visited <= plain.stats.visited);
+            // the proof's error bound holds against the winner's own reference
+            if let Some(f) = &pruned.winner {
+                let b = glint::optimize::output::error_bound(&pr, f);
+                assert!(
+                    b.lsb >= f.error.lsb,
+                    "{name} {pr:?}: {b:?} vs {}",
+                    f.error.lsb
+                );
+                assert_eq!(b.reference_lsb > 0.0, pr.reference == Reference::CosN);
+            }
         }
     }
 }

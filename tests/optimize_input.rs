@@ -246,6 +246,27 @@ fn a_model_s_best_json_is_usable_by_the_other_commands() {
             &std::fs::read_to_string(d(&format!("{sub}/proof.json"))).unwrap(),
         )
         .unwrap();
+        // the error bound holds on the error's own terms (input quantization included), and
+        // its parts add up to it
+        let eb = &proof["error_bound"];
+        let part = |k: &str| eb[k].as_f64().unwrap();
+        let max = proof["max_error_lsb"].as_f64().unwrap();
+        assert!(part("lsb") >= max, "{proof}");
+        assert_eq!(
+            part("lsb"),
+            part("datapath_lsb") + part("input_quantization_lsb") + part("reference_lsb")
+        );
+        assert_eq!(part("datapath_lsb"), proof["bound_lsb"].as_f64().unwrap());
+        assert_eq!(
+            part("input_quantization_lsb") > 0.0,
+            sub == "quant",
+            "{proof}"
+        );
+        eprintln!(
+            "{sub}: max {max}, bound at the code {}, error bound {}",
+            part("datapath_lsb"),
+            part("lsb")
+        );
         let s = d(&format!("{sub}-sweep"));
         let (code, _, err) = common::glint(&[
             "sweep",

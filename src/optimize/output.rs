@@ -19,8 +19,50 @@ pub fn best_config(pr: &Problem, f: &Found) -> Config {
     cfg
 }
 
+/// A bound of a found point's measured error on the measurement's own terms: the analytic
+/// bound at the codes against cs_16 ([`Found::bound_lsb`]), plus what the input's quantization
+/// can add ([`super::input::quant_bound_lsb`], 0 with `exclude`) and, against cos^n, the
+/// reference's distance from cs_16 over the problem's samples (plus 1e-6 LSB for the f64
+/// references, as the search's cut adds it).
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct ErrorBound {
+    /// The sum of the parts: no error of the sweep can exceed it.
+    pub lsb: f64,
+    /// The analytic bound at the codes, against cs_16.
+    pub datapath_lsb: f64,
+    /// What the input's quantization adds.
+    pub input_quantization_lsb: f64,
+    /// Against cos^n, max |cos^n − cs_16| (0 against cs_16).
+    pub reference_lsb: f64,
+}
+
+/// The [`ErrorBound`] of `f` under `pr` (its input width: `f.cand.in_frac`).
+pub fn error_bound(pr: &Problem, f: &Found) -> ErrorBound {
+    let i = f.cand.in_frac;
+    let q =
+        super::input::quant_bound_lsb(pr.reference, pr.input_error, i, pr.out_frac, *pr.n.end());
+    let at = Problem {
+        in_frac: i,
+        in_frac_min: i,
+        ..pr.clone()
+    };
+    let a = match pr.reference {
+        super::Reference::CosN => super::search::reference_floor(&at).approx_lsb,
+        _ => 0.0,
+    };
+    let a = if a > 0.0 { a + 1e-6 } else { 0.0 };
+    ErrorBound {
+        lsb: f.bound_lsb + q + a,
+        datapath_lsb: f.bound_lsb,
+        input_quantization_lsb: q,
+        reference_lsb: a,
+    }
+}
+
 /// `proof.json`: the winner's exhaustive sweep (samples, max error, its argmax and the
-/// `glint eval` line that replays it, `best` the path of `best.json` as the line names it).
+/// `glint eval` line that replays it, `best` the path of `best.json` as the line names it),
+/// the analytic bound at the codes and the bound of the error on its own terms
+/// ([`error_bound`]).
 pub fn proof_json(pr: &Problem, f: &Found, stats: &SearchStats, best: &str) -> String {
     let (x, n) = (f.error.x, f.error.n);
     let mut argmax = serde_json::json!({"x_bits": x, "n": n});
@@ -47,6 +89,7 @@ pub fn proof_json(pr: &Problem, f: &Found, stats: &SearchStats, best: &str) -> S
         "argmax": argmax,
         "replay": format!("glint eval --config {best} --n {n} --x-bits {x:#x} --exact"),
         "bound_lsb": f.bound_lsb,
+        "error_bound": error_bound(pr, f),
         "cost": f.cost,
         "cost_bits": f.bits,
         "search": stats,
