@@ -198,6 +198,54 @@ fn latency_from_the_rtl() {
     assert!(e.contains("HAS_X"), "{e}");
 }
 
+/// Bad raw design parameters: the library's error names the parameter and what is allowed,
+/// without the CLI's flag; `glint hw --param` adds the flag, in one line on stderr and a
+/// non-zero exit, before anything runs.
+#[test]
+fn bad_design_parameters_are_named_by_the_library_and_by_the_flag() {
+    let dir = tempfile::tempdir().unwrap();
+    let missing = dir.path().join("no-such.rom");
+    let missing = format!("COEF_ROM={}", missing.display());
+    for (bad, says) in [
+        ("F_IN", "'F_IN' is not NAME=VALUE"),
+        ("f_in=8", "'f_in=8' is not NAME=VALUE (NAME in capitals"),
+        ("F_IN=", "'F_IN=' is not NAME=VALUE"),
+        (
+            "F_IN=0x10",
+            "F_IN=0x10: the value is not a plain decimal number",
+        ),
+        (missing.as_str(), "cannot read it"),
+    ] {
+        let raw = vec!["F_MUL=8".to_string(), bad.to_string()];
+        let e = match hw::Design::from_params("t", &raw) {
+            Ok(_) => panic!("{bad}: accepted"),
+            Err(e) => e.to_string(),
+        };
+        assert!(
+            e.starts_with("design parameter ") && e.contains(says),
+            "{bad}: {e}"
+        );
+        assert!(!e.contains("--param"), "{bad}: {e}");
+        let out = dir.path().join("out");
+        let (code, _, err) = common::glint(&[
+            "hw",
+            "--param",
+            "F_MUL=8",
+            "--param",
+            bad,
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        assert_ne!(code, 0, "{bad}");
+        assert_eq!(err.trim_end().lines().count(), 1, "{bad}: {err}");
+        assert!(
+            err.contains("--param: design parameter") && err.contains(says),
+            "{bad}: {err}"
+        );
+        assert!(!out.exists(), "{bad}: an output directory was made");
+    }
+}
+
 #[test]
 fn dut_params_drop_the_testbench_layout() {
     let p = Pipeline::new(&Config::preset("q16").unwrap()).unwrap();

@@ -72,7 +72,8 @@ pub fn run(a: HwArgs) -> Result<i32> {
             .map(|c| hw::Design::of_config(c, opts.pipe))
             .collect::<Result<Vec<_>>>()?
     } else {
-        let mut d = hw::Design::from_params(a.name.as_deref().unwrap_or("cs16"), &a.param)?;
+        let mut d = hw::Design::from_params(a.name.as_deref().unwrap_or("cs16"), &a.param)
+            .map_err(|e| Error::Input(format!("--param: {e}")))?;
         if let Some(p) = pipe {
             for (k, v) in p.params() {
                 d.params.insert(k.to_string(), v.to_string());

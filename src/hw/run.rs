@@ -111,13 +111,13 @@ impl Design {
         for a in raw {
             let (k, v) = a
                 .split_once('=')
-                .ok_or_else(|| Error::Input(format!("--param: '{a}' is not NAME=VALUE")))?;
+                .ok_or_else(|| Error::Input(format!("design parameter '{a}' is not NAME=VALUE")))?;
             let ok = k.starts_with(|c: char| c.is_ascii_uppercase())
                 && k.chars()
                     .all(|c| c.is_ascii_uppercase() || c.is_ascii_digit() || c == '_');
             if !ok || v.is_empty() {
                 return Err(Error::Input(format!(
-                    "--param: '{a}' is not NAME=VALUE (NAME in capitals, digits and _; a value)"
+                    "design parameter '{a}' is not NAME=VALUE (NAME in capitals, digits and _; a value)"
                 )));
             }
             if k.ends_with("_LSB") || k == "VEC_W" {
@@ -125,7 +125,9 @@ impl Design {
             }
             if k == "COEF_ROM" {
                 let bytes = std::fs::read(v).map_err(|e| {
-                    Error::Input(format!("--param COEF_ROM={v}: cannot read it: {e}"))
+                    Error::Input(format!(
+                        "design parameter COEF_ROM={v}: cannot read it: {e}"
+                    ))
                 })?;
                 rom = Some(bytes);
                 params.insert(k.to_string(), ROM_FILE.to_string());
@@ -133,7 +135,7 @@ impl Design {
                 params.insert(k.to_string(), v.to_string());
             } else {
                 return Err(Error::Input(format!(
-                    "--param: {k}={v}: the value is not a plain decimal number"
+                    "design parameter {k}={v}: the value is not a plain decimal number"
                 )));
             }
         }
