@@ -144,25 +144,52 @@ fn check_cocotb_module(s: &Path, rtl: &Value) {
     }
 }
 
-/// tb_cs16 with the Icarus flag file runs the set (from its directory: COEF_ROM resolves).
-fn icarus_runs_the_set(s: &Path, hdl: &Path, srcs: &[PathBuf]) {
-    let args = std::fs::read_to_string(s.join("mixed.iverilog.args")).unwrap();
+/// Build `files` with Icarus in `dir` (Verilog-2005, `-I hdl`, top module `top`, then the
+/// `flags`) and run the result with `plusargs`: the simulation's stdout.
+fn icarus(
+    dir: &Path,
+    hdl: &Path,
+    top: &str,
+    flags: &[&str],
+    files: &[PathBuf],
+    plusargs: &[&str],
+) -> String {
+    let vvp = format!("{top}.vvp");
     let o = Command::new("iverilog")
-        .args(["-g2005", "-I", p(hdl), "-s", "tb_cs16", "-o", "tb.vvp"])
-        .args(["-Ptb_cs16.MAX_COUNT=3000", "-Ptb_cs16.COUNT=3000"])
-        .args(args.lines())
-        .args(srcs)
-        .arg(hdl.join("tb_cs16.v"))
-        .current_dir(s)
+        .args(["-g2005", "-I", p(hdl), "-s", top, "-o", &vvp])
+        .args(flags)
+        .args(files)
+        .current_dir(dir)
         .output()
         .unwrap();
     assert!(o.status.success(), "{:?}", text(&o));
     let o = Command::new("vvp")
-        .args(["-n", "tb.vvp", "+vectors=mixed.hex", "+count=3000"])
-        .current_dir(s)
+        .args(["-n", &vvp])
+        .args(plusargs)
+        .current_dir(dir)
         .output()
         .unwrap();
-    let (so, _) = text(&o);
+    text(&o).0
+}
+
+/// tb_cs16 with the Icarus flag file runs the set (from its directory: COEF_ROM resolves).
+fn icarus_runs_the_set(s: &Path, hdl: &Path, srcs: &[PathBuf]) {
+    let args = std::fs::read_to_string(s.join("mixed.iverilog.args")).unwrap();
+    let mut flags = vec!["-Ptb_cs16.MAX_COUNT=3000", "-Ptb_cs16.COUNT=3000"];
+    flags.extend(args.lines());
+    let files: Vec<PathBuf> = srcs
+        .iter()
+        .cloned()
+        .chain([hdl.join("tb_cs16.v")])
+        .collect();
+    let so = icarus(
+        s,
+        hdl,
+        "tb_cs16",
+        &flags,
+        &files,
+        &["+vectors=mixed.hex", "+count=3000"],
+    );
     assert!(so.lines().any(|l| l == "3000 passed, 0 failed"), "{so}");
 }
 
@@ -173,29 +200,17 @@ fn verilog_header_sets_the_parameters(s: &Path, hdl: &Path, srcs: &[PathBuf], m:
         "`include \"mixed.params.vh\"\nmodule wrap;\n  cs16_pipeline #(`CS16_PARAMS) dut ();\n  initial $display(\"%0d %0d %0d %0d %0s %0d\", dut.F_IN, dut.C_FRAC, dut.COEF_KIND, dut.HAS_NL, dut.COEF_ROM, `CS16_TB_VEC_W);\nendmodule\n",
     )
     .unwrap();
-    let o = Command::new("iverilog")
-        .args(["-g2005", "-I", p(hdl), "-I", p(s), "-s", "wrap"])
-        .args(["-o", "wrap.vvp", "wrap.v"])
-        .args(srcs)
-        .current_dir(s)
-        .output()
-        .unwrap();
-    assert!(o.status.success(), "{:?}", text(&o));
-    let o = Command::new("vvp")
-        .args(["-n", "wrap.vvp"])
-        .current_dir(s)
-        .output()
-        .unwrap();
+    let files: Vec<PathBuf> = [PathBuf::from("wrap.v")]
+        .into_iter()
+        .chain(srcs.iter().cloned())
+        .collect();
+    let so = icarus(s, hdl, "wrap", &["-I", p(s)], &files, &[]);
     let dut = &m["rtl"]["dut"];
     let want = format!(
         "{} {} {} {} mixed.coef.hex {}",
         dut["F_IN"], dut["C_FRAC"], dut["COEF_KIND"], dut["HAS_NL"], m["width"]
     );
-    assert!(
-        text(&o).0.lines().any(|l| l == want),
-        "{:?} / {want}",
-        text(&o)
-    );
+    assert!(so.lines().any(|l| l == want), "{so} / {want}");
 }
 
 /// The VHDL generic map elaborates cs16_pipeline (GHDL runs it, the ROM read from the set's
