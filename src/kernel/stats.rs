@@ -535,20 +535,20 @@ impl<O: Sample, const CVT: bool> Job for RowJob<'_, '_, O, CVT> {
         // +0 (exact, faithful, 0 in the sums, never above a maximum) and the cos^n errors are
         // the same expressions with the value 0
         let z = self.zero.clamp(r.first, len);
+        // the pairs before `z` (those from `zero` on; the known-zero ones do not decrease)
+        let pairs_from = self.zero.clamp(1, len.max(1));
+        let fused = cfg!(target_arch = "x86_64") && CVT;
         #[cfg(target_arch = "x86_64")]
-        if CVT {
+        if fused {
             // SAFETY: `run_job` sets CVT only for an AVX-512 ISA, which a Kernel holds only
             // when it is available
             unsafe {
                 avx512::zero_blocks(r, r.first, z, &self.above, res);
+                // with the pairs from max(z, 1) and the energy
                 avx512::lit_blocks(r, z, &self.above, res);
             }
-        } else {
-            zero_blocks::<O, CVT>(r, r.first, z, &self.above, res);
-            lit_blocks::<O, CVT>(r, z, &self.above, res);
         }
-        #[cfg(not(target_arch = "x86_64"))]
-        {
+        if !fused {
             zero_blocks::<O, CVT>(r, r.first, z, &self.above, res);
             lit_blocks::<O, CVT>(r, z, &self.above, res);
         }
@@ -558,15 +558,17 @@ impl<O: Sample, const CVT: bool> Job for RowJob<'_, '_, O, CVT> {
             // their errors are +0
             mark(&mut res.hot[k], 0, self.above[k], r.first, z - r.first);
         }
-        // monotonicity over every pair of the row (the known-zero ones do not decrease)
+        let pairs_to = if fused { z.max(pairs_from) } else { len };
         let (mut ld, mut od) = (0u64, 0u64);
-        for i in self.zero.clamp(1, len.max(1))..len {
+        for i in pairs_from..pairs_to {
             ld += (r.lobe[i].to_u64() < r.lobe[i - 1].to_u64()) as u64;
             od += (r.out[i].to_u64() < r.out[i - 1].to_u64()) as u64;
         }
         res.lobe_dec += ld;
         res.out_dec += od;
-        res.albedo += energy(&r.out[z..], &r.hw_lo[z..], &r.hw_hi[z..]);
+        if !fused {
+            res.albedo += energy(&r.out[z..], &r.hw_lo[z..], &r.hw_hi[z..]);
+        }
     }
 }
 

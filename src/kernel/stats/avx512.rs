@@ -8,6 +8,9 @@
 //! the mode is checked against the block's own maximum afterwards: a block outside its
 //! mode's range has its sums (and, in [`Mode::Small`], its counts) dropped and redone by the
 //! generic paths over its stored errors.
+//!
+//! The lit loop also counts the monotonicity pairs and sums the energy of its samples, from
+//! the same loads.
 
 use super::{
     counts_max, form, mark, raise, sums, Row, RowSums, Sample, EXACT_BELOW, NO_SQ_BELOW, SQ_SCALE,
@@ -59,6 +62,18 @@ struct Acc {
 /// lanes inside i64 (u64 for the squares).
 const FLUSH: usize = 16;
 
+/// The lit loop's other accumulators, in 64-bit lanes since the last flush: the decreasing
+/// monotonicity pairs (the lobe's in the low, the output's in the high 32 bits) and the
+/// energy Σ out·(hw_hi·2^32 + hw_lo) as [`super::energy`] splits it (`lo`: the low halves
+/// of out_lo·hw_lo; `mid`: the middle products; `top`: out_hi·hw_hi).
+#[derive(Clone, Copy)]
+struct Side {
+    dec: __m512i,
+    lo: __m512i,
+    mid: __m512i,
+    top: __m512i,
+}
+
 /// The constants of the reductions as vectors.
 #[derive(Clone, Copy)]
 struct K {
@@ -98,6 +113,7 @@ struct Vecs {
     /// The coefficient.
     c: __m512d,
     zero: __m512d,
+    lo32: __m512i,
 }
 
 #[inline]
@@ -110,6 +126,7 @@ fn vecs<O: Sample>(r: &Row<O>) -> Vecs {
         os: _mm512_set1_pd(r.out_scale),
         c: _mm512_set1_pd(r.c),
         zero: _mm512_setzero_pd(),
+        lo32: _mm512_set1_epi64(0xFFFF_FFFF),
     }
 }
 
@@ -159,22 +176,21 @@ fn add<const M: u8>(a: &mut Acc, c: &K, e: __m512d, k: __mmask8) {
     }
 }
 
-/// The lanes `i..i + 8` of `v` (those outside `k` as 0) as f64 (exact: every value is below
-/// 2^53).
+/// The lanes `i..i + 8` of `v` (those outside `k` as 0) in 64-bit lanes.
 ///
 /// # Safety
 /// Every lane in `k` must be in bounds of `v`.
 #[inline]
 #[target_feature(enable = "avx2,avx512f,avx512bw,avx512dq,avx512vl")]
-unsafe fn load<O: Sample>(v: &[O], i: usize, k: __mmask8) -> __m512d {
-    // SAFETY: the caller's bounds; `Sample` is sealed: O is u64 if `O::WIDE`, else u32
+unsafe fn load_u64<O: Sample>(v: &[O], i: usize, k: __mmask8) -> __m512i {
+    // SAFETY: the caller's bounds (a masked-off lane is not read); `Sample` is sealed: O is
+    // u64 if `O::WIDE`, else u32
     unsafe {
+        let p = v.as_ptr().wrapping_add(i);
         if O::WIDE {
-            let p = v.as_ptr().add(i) as *const i64;
-            _mm512_cvtepu64_pd(_mm512_maskz_loadu_epi64(k, p))
+            _mm512_maskz_loadu_epi64(k, p.cast())
         } else {
-            let p = v.as_ptr().add(i) as *const i32;
-            _mm512_cvtepu32_pd(_mm256_maskz_loadu_epi32(k, p))
+            _mm512_cvtepu32_epi64(_mm256_maskz_loadu_epi32(k, p.cast()))
         }
     }
 }
@@ -264,6 +280,30 @@ fn flush(a: &mut Acc, res: &mut RowSums, k: usize) {
     acc.sumsq += _mm512_reduce_add_epi64(a.qb) as u64 as u128
         + ((_mm512_reduce_add_epi64(a.qh) as u64 as u128) << 32);
     *a = acc0();
+}
+
+#[inline]
+#[target_feature(enable = "avx2,avx512f,avx512bw,avx512dq,avx512vl")]
+fn side0() -> Side {
+    let z = _mm512_setzero_si512();
+    Side {
+        dec: z,
+        lo: z,
+        mid: z,
+        top: z,
+    }
+}
+
+/// Move the pairs and the energy of `s` into `res`.
+#[inline]
+#[target_feature(enable = "avx2,avx512f,avx512bw,avx512dq,avx512vl")]
+fn flush_side(s: &mut Side, res: &mut RowSums) {
+    let lo32 = _mm512_set1_epi64(0xFFFF_FFFF);
+    res.lobe_dec += _mm512_reduce_add_epi64(_mm512_and_si512(s.dec, lo32)) as u64;
+    res.out_dec += _mm512_reduce_add_epi64(_mm512_srli_epi64::<32>(s.dec)) as u64;
+    let sum = |v: __m512i| _mm512_reduce_add_epi64(v) as u64 as u128;
+    res.albedo += sum(s.lo) + (sum(s.mid) << 32) + (sum(s.top) << 64);
+    *s = side0();
 }
 
 /// The mode of an error's next block after one whose maximum had the f64 bits `mx`: the
@@ -406,17 +446,40 @@ unsafe fn lit_vec<O: Sample, const M1: u8, const M3: u8, const TAIL: bool>(
     i: usize,
     k: __mmask8,
     a: &mut [Acc; 4],
+    side: &mut Side,
 ) {
     const N: u8 = Mode::Narrow as u8;
-    // SAFETY: the caller's bounds
-    let (lf, of, d, cn) = unsafe {
+    // the pairs (i − 1, i) of the lanes, but none before sample 0
+    let kp = if i == 0 { k & !1 } else { k };
+    // SAFETY: the caller's bounds; the previous samples of `kp` are at i − 1 ≥ 0
+    let (lobe, out, plobe, pout, d, cn, hlo, hhi) = unsafe {
         (
-            load(r.lobe, i, k),
-            load(r.out, i, k),
+            load_u64(r.lobe, i, k),
+            load_u64(r.out, i, k),
+            load_u64(r.lobe, i.wrapping_sub(1), kp),
+            load_u64(r.out, i.wrapping_sub(1), kp),
             load_pd(r.d, i, k),
             load_pd(r.cpow, i, k),
+            _mm512_cvtepu32_epi64(_mm256_maskz_loadu_epi32(k, r.hw_lo.as_ptr().add(i).cast())),
+            _mm512_cvtepu32_epi64(_mm256_maskz_loadu_epi32(k, r.hw_hi.as_ptr().add(i).cast())),
         )
     };
+    // values below 2^53: exact
+    let (lf, of) = (_mm512_cvtepu64_pd(lobe), _mm512_cvtepu64_pd(out));
+    let ld = _mm512_mask_cmplt_epu64_mask(kp, lobe, plobe);
+    let od = _mm512_mask_cmplt_epu64_mask(kp, out, pout);
+    side.dec = _mm512_mask_add_epi64(side.dec, ld, side.dec, v.k.ex1);
+    side.dec = _mm512_mask_add_epi64(side.dec, od, side.dec, v.k.fa1);
+    // the energy products (out below 2^48, hw_hi below 2^16, as `energy` requires)
+    let p1 = _mm512_mul_epu32(out, hlo);
+    side.lo = _mm512_add_epi64(side.lo, _mm512_and_si512(p1, v.lo32));
+    let mut mid = _mm512_add_epi64(_mm512_srli_epi64::<32>(p1), _mm512_mul_epu32(out, hhi));
+    if O::WIDE {
+        let ohi = _mm512_srli_epi64::<32>(out);
+        mid = _mm512_add_epi64(mid, _mm512_mul_epu32(ohi, hlo));
+        side.top = _mm512_add_epi64(side.top, _mm512_mul_epu32(ohi, hhi));
+    }
+    side.mid = _mm512_add_epi64(side.mid, mid);
     // cs16_f64: max(1 − a·d, 0)^16 by four squarings
     let b = _mm512_max_pd(_mm512_sub_pd(v.k.one, _mm512_mul_pd(v.a, d)), v.zero);
     let b2 = _mm512_mul_pd(b, b);
@@ -448,21 +511,32 @@ fn lit_block<O: Sample, const M1: u8, const M3: u8>(
     start: usize,
     m: usize,
     a: &mut [Acc; 4],
+    side: &mut Side,
 ) {
     let len = r.lobe.len();
-    assert!(start + m <= len && r.out.len() == len && r.d.len() == len && r.cpow.len() == len);
+    assert!(
+        start + m <= len
+            && [
+                r.out.len(),
+                r.d.len(),
+                r.cpow.len(),
+                r.hw_lo.len(),
+                r.hw_hi.len()
+            ] == [len; 5]
+    );
     let full = m / 8 * 8;
     for j in (0..full).step_by(8) {
         // SAFETY: start + j + 8 ≤ start + m ≤ len, the length of every slice
-        unsafe { lit_vec::<O, M1, M3, false>(r, v, start + j, 0xFF, a) };
+        unsafe { lit_vec::<O, M1, M3, false>(r, v, start + j, 0xFF, a, side) };
     }
     if full < m {
         // SAFETY: the lanes of `lanes(full, m)` are below start + m ≤ len
-        unsafe { lit_vec::<O, M1, M3, true>(r, v, start + full, lanes(full, m), a) };
+        unsafe { lit_vec::<O, M1, M3, true>(r, v, start + full, lanes(full, m), a, side) };
     }
 }
 
-/// [`super::lit_blocks`] (the samples `z..` of `r`, all four errors), bit for bit.
+/// [`super::lit_blocks`] (the samples `z..` of `r`, all four errors), bit for bit, with the
+/// decreasing pairs (i − 1, i) for i in `max(z, 1)..` and the energy of `z..`.
 #[target_feature(enable = "avx2,avx512f,avx512bw,avx512dq,avx512vl")]
 pub(super) fn lit_blocks<O: Sample>(r: &Row<O>, z: usize, above: &[f64; 4], res: &mut RowSums) {
     let len = r.lobe.len();
@@ -470,6 +544,7 @@ pub(super) fn lit_blocks<O: Sample>(r: &Row<O>, z: usize, above: &[f64; 4], res:
     const W: u8 = Mode::Wide as u8;
     let v = vecs(r);
     let mut a = [acc0(); 4];
+    let mut side = side0();
     let mut mode = [Mode::Narrow; 4];
     let mut e = [[0f64; SUB]; 4];
     let (mut start, mut blocks) = (z, 0);
@@ -477,10 +552,10 @@ pub(super) fn lit_blocks<O: Sample>(r: &Row<O>, z: usize, above: &[f64; 4], res:
         let m = SUB.min(len - start);
         let keep = a.map(|a| (a.sb, a.qb, a.qh));
         match (mode[1] as u8, mode[3] as u8) {
-            (N, N) => lit_block::<O, N, N>(r, &v, start, m, &mut a),
-            (N, W) => lit_block::<O, N, W>(r, &v, start, m, &mut a),
-            (W, N) => lit_block::<O, W, N>(r, &v, start, m, &mut a),
-            _ => lit_block::<O, W, W>(r, &v, start, m, &mut a),
+            (N, N) => lit_block::<O, N, N>(r, &v, start, m, &mut a, &mut side),
+            (N, W) => lit_block::<O, N, W>(r, &v, start, m, &mut a, &mut side),
+            (W, N) => lit_block::<O, W, N>(r, &v, start, m, &mut a, &mut side),
+            _ => lit_block::<O, W, W>(r, &v, start, m, &mut a, &mut side),
         }
         let mut formed = false;
         for k in 0..4 {
@@ -502,9 +577,11 @@ pub(super) fn lit_blocks<O: Sample>(r: &Row<O>, z: usize, above: &[f64; 4], res:
             for (k, a) in a.iter_mut().enumerate() {
                 flush(a, res, k);
             }
+            flush_side(&mut side, res);
         }
     }
     for (k, a) in a.iter_mut().enumerate() {
         flush(a, res, k);
     }
+    flush_side(&mut side, res);
 }
