@@ -81,8 +81,9 @@ impl Calibration {
 /// Measure this machine's throughput on the sweep itself: per config, chunks spread evenly
 /// over its whole chunk list ([`sweep::time_chunks`]: the sweep's own visiting order), 4 per
 /// thread (at least 16) at first and 4× more each round while the config's share of `min` lasts (without overrunning
-/// it twice) and chunks remain; the last round's timing counts.
-/// The configs' estimates add up to the sweep's.
+/// it twice) and chunks remain. The last round is timed twice and the faster timing counts:
+/// the first pays its threads' buffer set-up, and either may catch a hiccup of the machine
+/// that a long run averages out. The configs' estimates add up to the sweep's.
 pub fn calibrate(cfgs: &[Config], spec: &Spec, min: Duration) -> Result<Calibration> {
     let share = min.as_secs_f64() / cfgs.len().max(1) as f64;
     let (mut samples, mut chunks, mut seconds, mut sweep_seconds) = (0, 0, 0.0, 0.0);
@@ -100,6 +101,8 @@ pub fn calibrate(cfgs: &[Config], spec: &Spec, min: Duration) -> Result<Calibrat
             }
             count = (count * 4).min(total);
         };
+        let again = sweep::time_chunks(c, spec, count)?;
+        let t = if again.seconds < t.seconds { again } else { t };
         samples += t.samples;
         chunks += t.chunks;
         seconds += t.seconds;
