@@ -446,18 +446,26 @@ fn zero_blocks<O: Sample, const CVT: bool>(
     let mut start = from;
     while start < z {
         let m = SUB.min(z - start);
-        let cpow = &r.cpow[start..start + m];
-        let [e1, e3] = &mut e;
-        for j in 0..m {
-            let cn = cpow[j];
-            e1[j] = 0.0 - cn * r.lobe_scale;
-            e3[j] = 0.0 - r.c * cn * r.out_scale;
-        }
+        form_zero(r, start, m, &mut e);
+        let [e1, e3] = &e;
         let mx1 = reduce_small::<CVT>(&mut res.err[1], &e1[..m], start);
         let mx3 = reduce_small::<CVT>(&mut res.err[3], &e3[..m], start);
         mark(&mut res.hot[1], mx1, above[1], start, m);
         mark(&mut res.hot[3], mx3, above[3], start, m);
         start += m;
+    }
+}
+
+/// The cos^n errors 1 and 3 (`0 − reference`) of the known-zero samples `start..start + m`
+/// of a row into `e`.
+#[inline(always)]
+fn form_zero<O: Sample>(r: &Row<O>, start: usize, m: usize, e: &mut [[f64; SUB]; 2]) {
+    let cpow = &r.cpow[start..start + m];
+    let [e1, e3] = e;
+    for j in 0..m {
+        let cn = cpow[j];
+        e1[j] = 0.0 - cn * r.lobe_scale;
+        e3[j] = 0.0 - r.c * cn * r.out_scale;
     }
 }
 

@@ -587,16 +587,10 @@ impl Widths {
         self.at(in_frac).2
     }
 
-    /// What the reference adds to a bound measured against cs_16 at width `in_frac`: against
-    /// cos^n, max |cos^n − cs_16| over the problem's codes plus 1e-6 LSB for the f64
-    /// references (|lobe − cos^n| ≤ |lobe − cs_16| + |cs_16 − cos^n|); 0 against cs_16.
+    /// What the reference adds to a bound measured against cs_16 at width `in_frac`
+    /// ([`super::search::Floor::approx_term`] of the width's floor).
     pub fn approx(&self, in_frac: u32) -> f64 {
-        let a = self.at(in_frac).0.approx_lsb;
-        if a > 0.0 {
-            a + 1e-6
-        } else {
-            0.0
-        }
+        self.at(in_frac).0.approx_term()
     }
 
     /// Whether [`Widths::lower`] can reject a point (against cos^n, or with quantization).

@@ -22,8 +22,8 @@ pub fn best_config(pr: &Problem, f: &Found) -> Config {
 /// A bound of a found point's measured error on the measurement's own terms: the analytic
 /// bound at the codes against cs_16 ([`Found::bound_lsb`]), plus what the input's quantization
 /// can add ([`super::input::quant_bound_lsb`], 0 with `exclude`) and, against cos^n, the
-/// reference's distance from cs_16 over the problem's samples (plus 1e-6 LSB for the f64
-/// references, as the search's cut adds it).
+/// reference's distance from cs_16 over the problem's samples
+/// ([`super::search::Floor::approx_term`], as the search's cut adds it).
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub struct ErrorBound {
     /// The sum of the parts: no error of the sweep can exceed it.
@@ -47,10 +47,9 @@ pub fn error_bound(pr: &Problem, f: &Found) -> ErrorBound {
         ..pr.clone()
     };
     let a = match pr.reference {
-        super::Reference::CosN => super::search::reference_floor(&at).approx_lsb,
+        super::Reference::CosN => super::search::reference_floor(&at).approx_term(),
         _ => 0.0,
     };
-    let a = if a > 0.0 { a + 1e-6 } else { 0.0 };
     ErrorBound {
         lsb: f.bound_lsb + q + a,
         datapath_lsb: f.bound_lsb,

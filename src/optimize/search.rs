@@ -137,6 +137,17 @@ pub struct Floor {
 }
 
 impl Floor {
+    /// What the reference adds to a bound measured against cs_16: `approx_lsb` plus 1e-6 LSB
+    /// for the f64 references (|lobe − cos^n| ≤ |lobe − cs_16| + |cs_16 − cos^n|); 0 against
+    /// cs_16.
+    pub fn approx_term(&self) -> f64 {
+        if self.approx_lsb > 0.0 {
+            self.approx_lsb + 1e-6
+        } else {
+            0.0
+        }
+    }
+
     /// The proven lower bound of a point's error given its analytic bound.
     pub fn of(&self, bound: f64) -> f64 {
         // 1e-6 LSB covers the f64 references' own rounding

@@ -13,8 +13,8 @@
 //! the same loads.
 
 use super::{
-    counts_max, form, mark, raise, sums, Row, RowSums, Sample, EXACT_BELOW, NO_SQ_BELOW, SQ_SCALE,
-    SUB, SUM_SCALE, WIDE_BELOW,
+    counts_max, form, form_zero, mark, raise, sums, Row, RowSums, Sample, EXACT_BELOW, NO_SQ_BELOW,
+    SQ_SCALE, SUB, SUM_SCALE, WIDE_BELOW,
 };
 use std::arch::x86_64::*;
 
@@ -83,8 +83,10 @@ struct K {
     sq: __m512d,
     m32: __m512d,
     p32: __m512d,
-    ex1: __m512i,
-    fa1: __m512i,
+    /// 1 in the low 32-bit word of a lane (the first of two packed counts).
+    one_lo: __m512i,
+    /// 1 in the high word (the second count).
+    one_hi: __m512i,
 }
 
 #[inline]
@@ -97,8 +99,8 @@ fn consts() -> K {
         sq: _mm512_set1_pd(SQ_SCALE),
         m32: _mm512_set1_pd(1.0 / (1u64 << 32) as f64),
         p32: _mm512_set1_pd((1u64 << 32) as f64),
-        ex1: _mm512_set1_epi64(1),
-        fa1: _mm512_set1_epi64(1 << 32),
+        one_lo: _mm512_set1_epi64(1),
+        one_hi: _mm512_set1_epi64(1 << 32),
     }
 }
 
@@ -159,8 +161,8 @@ fn add<const M: u8>(a: &mut Acc, c: &K, e: __m512d, k: __mmask8) {
     // `a <= 0.5`, `a < 1.0`: false for NaN, like the scalar comparisons
     let ex = _mm512_mask_cmp_pd_mask::<_CMP_LE_OQ>(k, v, c.half);
     let fa = _mm512_mask_cmp_pd_mask::<_CMP_LT_OQ>(k, v, c.one);
-    a.cnt = _mm512_mask_add_epi64(a.cnt, ex, a.cnt, c.ex1);
-    a.cnt = _mm512_mask_add_epi64(a.cnt, fa, a.cnt, c.fa1);
+    a.cnt = _mm512_mask_add_epi64(a.cnt, ex, a.cnt, c.one_lo);
+    a.cnt = _mm512_mask_add_epi64(a.cnt, fa, a.cnt, c.one_hi);
     let q = _mm512_mul_pd(_mm512_mul_pd(e, e), c.sq);
     if M == Mode::Narrow as u8 {
         a.qb = _mm512_add_epi64(a.qb, _mm512_cvttpd_epi64(q));
@@ -384,7 +386,7 @@ pub(super) fn zero_blocks<O: Sample>(
     let v = vecs(r);
     let mut a = [acc0(); 2];
     let mut mode = [Mode::Small; 2];
-    let mut e = [0f64; SUB];
+    let mut e = [[0f64; SUB]; 2];
     let (mut start, mut blocks) = (from, 0);
     while start < z {
         let m = SUB.min(z - start);
@@ -400,24 +402,21 @@ pub(super) fn zero_blocks<O: Sample>(
             (W, N) => zero_block::<O, W, N>(r, &v, start, m, &mut a),
             _ => zero_block::<O, W, W>(r, &v, start, m, &mut a),
         }
+        let mut formed = false;
         for (i, k) in [(0, 1), (1, 3)] {
             let (mx, redo) = close(&mut a[i], keep[i], mode[i], res, k, above[k], start, m);
             if redo {
-                let cpow = &r.cpow[start..start + m];
-                for (e, &cn) in e.iter_mut().zip(cpow) {
-                    *e = if k == 1 {
-                        0.0 - cn * r.lobe_scale
-                    } else {
-                        0.0 - r.c * cn * r.out_scale
-                    };
+                if !formed {
+                    form_zero(r, start, m, &mut e);
+                    formed = true;
                 }
                 let acc = &mut res.err[k];
                 if mode[i] == Mode::Small {
-                    let (ex, fa, _) = counts_max(&e[..m]);
+                    let (ex, fa, _) = counts_max(&e[i][..m]);
                     acc.exact += ex;
                     acc.faithful += fa;
                 }
-                sums::<true>(acc, &e[..m], mx);
+                sums::<true>(acc, &e[i][..m], mx);
             }
             mode[i] = next_mode(mx, Mode::Small);
         }
@@ -468,8 +467,8 @@ unsafe fn lit_vec<O: Sample, const M1: u8, const M3: u8, const TAIL: bool>(
     let (lf, of) = (_mm512_cvtepu64_pd(lobe), _mm512_cvtepu64_pd(out));
     let ld = _mm512_mask_cmplt_epu64_mask(kp, lobe, plobe);
     let od = _mm512_mask_cmplt_epu64_mask(kp, out, pout);
-    side.dec = _mm512_mask_add_epi64(side.dec, ld, side.dec, v.k.ex1);
-    side.dec = _mm512_mask_add_epi64(side.dec, od, side.dec, v.k.fa1);
+    side.dec = _mm512_mask_add_epi64(side.dec, ld, side.dec, v.k.one_lo);
+    side.dec = _mm512_mask_add_epi64(side.dec, od, side.dec, v.k.one_hi);
     // the energy products (out below 2^48, hw_hi below 2^16, as `energy` requires)
     let p1 = _mm512_mul_epu32(out, hlo);
     side.lo = _mm512_add_epi64(side.lo, _mm512_and_si512(p1, v.lo32));
